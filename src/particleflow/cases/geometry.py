@@ -1,0 +1,65 @@
+"""Particle layouts on the regular lattice of spacing l0: tanks (wall + dummy layers) and blocks.
+
+Lattice points sit at cell centres, ((i + 1/2) l0, (j + 1/2) l0), in a frame whose origin is the
+inner bottom-left corner of the tank, so fluid never overlaps a wall and the wall surface is
+half a spacing outside the outermost fluid particles.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..core.errors import CaseError
+from ..core.state import DUMMY, FLUID, WALL
+
+
+def cell_count(length: float, spacing: float, path: str) -> int:
+    """The number of lattice cells in ``length``; refuses lengths that are no multiple of l0."""
+    count = int(round(length / spacing))
+    if count < 1 or abs(count * spacing - length) > 1e-6 * spacing:
+        raise CaseError(path, f"{length!r} m is not a whole number of spacings l0 = {spacing!r} m "
+                              f"(nearest: {max(count, 1) * spacing:.6g} m)")
+    return count
+
+
+def tank(width: float, height: float, spacing: float, wall_layers: int, dummy_layers: int,
+         roof: bool = False, path: str = "geometry.tank") -> tuple[np.ndarray, np.ndarray]:
+    """Positions and kinds of the wall and dummy particles of a rectangular 2-D tank.
+
+    The inner region is [0, width] x [0, height]; without a roof the side walls stop at ``height``.
+    """
+    nx = cell_count(width, spacing, f"{path}.width")
+    ny = cell_count(height, spacing, f"{path}.height")
+    layers = wall_layers + dummy_layers
+    i = np.arange(-layers, nx + layers)
+    j = np.arange(-layers, ny + (layers if roof else 0))
+    ii, jj = np.meshgrid(i, j, indexing="ij")
+    depth = np.maximum.reduce([-ii, ii - nx + 1, -jj] + ([jj - ny + 1] if roof else []))
+    outside = depth >= 1
+    ii, jj, depth = ii[outside], jj[outside], depth[outside]
+    position = np.column_stack([(ii + 0.5) * spacing, (jj + 0.5) * spacing])
+    kind = np.where(depth <= wall_layers, WALL, DUMMY).astype(np.int8)
+    return position, kind
+
+
+def fluid_block(origin, size, spacing: float, path: str) -> np.ndarray:
+    """Fluid particles filling the rectangle [origin, origin + size] (origin on the lattice)."""
+    counts = [cell_count(length, spacing, f"{path}.size[{d}]") for d, length in enumerate(size)]
+    for d, corner in enumerate(origin):
+        steps = round(corner / spacing)
+        if abs(steps * spacing - corner) > 1e-6 * spacing:
+            raise CaseError(f"{path}.origin[{d}]",
+                            f"{corner!r} m is not on the lattice of spacing {spacing!r} m")
+    axes = [origin[d] + (np.arange(counts[d]) + 0.5) * spacing for d in range(len(size))]
+    grid = np.meshgrid(*axes, indexing="ij")
+    return np.column_stack([g.ravel() for g in grid])
+
+
+def assemble(parts: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
+    positions = np.concatenate([p for p, _ in parts])
+    kinds = np.concatenate([k for _, k in parts]).astype(np.int8)
+    return positions, kinds
+
+
+def fluid_kinds(count: int) -> np.ndarray:
+    return np.full(count, FLUID, dtype=np.int8)

@@ -1,0 +1,47 @@
+"""Probes: what a run records at every step.
+
+``pressure``: the pressure at a point, averaged over the pressure-carrying particles (fluid and
+wall) within ``radius`` of it with the linear weight 1 - r/radius. The weights are symmetric in
+the offset, so a pressure field that is linear in space is read exactly from a symmetric
+neighbourhood; free-surface particles (P = 0) take part like any other. The point is given in the
+tank frame at t = 0 and moves with the tank.
+
+``extent``: the largest coordinate of any fluid particle along an axis (e.g. the surge front of a
+dam break).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..core.state import FLUID
+
+
+class PressureProbe:
+    kind = "pressure"
+
+    def __init__(self, name: str, position, radius: float):
+        self.name = name
+        self.position = np.asarray(position, dtype=np.float64)
+        self.radius = radius
+
+    def read(self, simulation) -> float:
+        state = simulation.state
+        here, _ = simulation.motion.rigid_transform(state.time, self.position[None, :])
+        distance = np.linalg.norm(state.position - here[0], axis=1)
+        weight = np.where(simulation.carries & (distance < self.radius),
+                          1.0 - distance / self.radius, 0.0)
+        total = weight.sum()
+        return float(weight @ state.pressure / total) if total > 0 else float("nan")
+
+
+class ExtentProbe:
+    kind = "extent"
+
+    def __init__(self, name: str, axis: int):
+        self.name = name
+        self.axis = axis
+
+    def read(self, simulation) -> float:
+        state = simulation.state
+        return float(state.position[state.kind == FLUID, self.axis].max())

@@ -1,0 +1,1 @@
+"""What every part promises: interfaces, particle state, neighbours, registry, pipeline."""

@@ -1,0 +1,184 @@
+"""The families of components: one abstract interface each, with its contract.
+
+The operators work on whole arrays and hand compiled functions to compiled loops, so choosing a
+model by name costs nothing per particle. Arguments shared by the operators:
+
+- ``position`` (N, D) float64, ``neighbors`` a :class:`~particleflow.core.neighbors.Neighbors`
+  (CSR lists, each containing every particle within the search radius),
+- ``re`` the radius of influence in metres, ``n0`` the reference number density at ``re``,
+- ``kernel`` the :class:`Kernel` whose compiled ``weight`` the loops call.
+"""
+
+from __future__ import annotations
+
+from abc import abstractmethod
+from dataclasses import dataclass
+
+import numpy as np
+
+from .component import Component
+
+
+class Kernel(Component):
+    """Weight function w(r, re). Contract: w >= 0, w = 0 for r >= re, non-increasing on [0, re).
+
+    ``weight`` must be a numba-compiled function ``(r: float, re: float) -> float``; loops take it
+    as an argument. Singular kernels (infinite at r = 0) return a large finite value there.
+    """
+
+    family = "kernel"
+    weight = None
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        # a compiled function stored on a class would bind like a method: keep it a plain function
+        raw = cls.__dict__.get("weight")
+        if raw is not None and not isinstance(raw, staticmethod):
+            cls.weight = staticmethod(raw)
+
+    def __call__(self, r, re):
+        r = np.asarray(r, dtype=np.float64)
+        return np.vectorize(self.weight, otypes=[np.float64])(r, float(re))
+
+
+class Gradient(Component):
+    """Pressure gradient <grad P>_i for the particles in ``target`` (zero elsewhere).
+
+    Only neighbours in ``carries`` (the particles that carry pressure) contribute.
+    """
+
+    family = "gradient"
+
+    @abstractmethod
+    def apply(self, position, field, neighbors, target, carries, re, n0, kernel) -> np.ndarray:
+        """Return an (N, D) array."""
+
+
+class Laplacian(Component):
+    """Laplacian <lap phi>_i and its matrix form for the pressure Poisson equation."""
+
+    family = "laplacian"
+
+    @abstractmethod
+    def apply(self, position, field, neighbors, target, include, re, n0, lam, kernel) -> np.ndarray:
+        """Laplacian of ``field`` (shape (N, C)) at the ``target`` particles, over ``include``."""
+
+    @abstractmethod
+    def matrix(self, position, neighbors, unknown, carries, re, n0, lam, kernel):
+        """The matrix A = -lap restricted to the unknowns, as CSR arrays (indptr, indices, data).
+
+        ``unknown[i]`` is the row of particle i (or -1 where P_i is not solved for); neighbours in
+        ``carries`` that are not unknowns have P = 0 (Dirichlet). A must be symmetric.
+        """
+
+
+class Divergence(Component):
+    """Velocity divergence <div u>_i at the ``target`` particles."""
+
+    family = "divergence"
+
+    @abstractmethod
+    def apply(self, position, velocity, neighbors, target, re, n0, kernel) -> np.ndarray:
+        """Return an (N,) array."""
+
+
+@dataclass
+class SourceInputs:
+    """What a PPE source term may use. ``divergence`` is computed only when asked for."""
+
+    density: float
+    dt: float
+    number_density: np.ndarray
+    n0: float
+    divergence: "callable"
+
+
+class Source(Component):
+    """Right-hand side of the PPE: <lap P^{n+1}>_i = source_i."""
+
+    family = "source"
+
+    @abstractmethod
+    def rhs(self, inputs: SourceInputs) -> np.ndarray:
+        """Return the (N,) right-hand side in Pa/m^2."""
+
+
+@dataclass
+class SurfaceInputs:
+    position: np.ndarray
+    number_density: np.ndarray
+    neighbors: object
+    kind: np.ndarray
+    re: float
+    n0: float
+    kernel: Kernel
+    reference_vector_norm: float  # |F0| of a particle at a flat free surface of the lattice
+
+
+class FreeSurface(Component):
+    """Which particles are on the free surface (Dirichlet P = 0 in the PPE)."""
+
+    family = "free_surface"
+
+    @abstractmethod
+    def detect(self, inputs: SurfaceInputs) -> np.ndarray:
+        """Return an (N,) boolean mask."""
+
+
+class Boundary(Component):
+    """How walls are represented: which particles carry pressure, how many layers are needed."""
+
+    family = "boundary"
+
+    @abstractmethod
+    def carries_pressure(self, kind: np.ndarray) -> np.ndarray:
+        """Mask of particles whose pressure is solved for or used by the gradient."""
+
+    @abstractmethod
+    def layers(self, spacing: float, radii: dict[str, float]) -> tuple[int, int]:
+        """(wall layers, dummy layers) needed for full neighbourhoods next to a wall."""
+
+
+class Collision(Component):
+    """Correction of the velocities of pairs that come too close (in place)."""
+
+    family = "collision"
+
+    @abstractmethod
+    def apply(self, position, velocity, kind, neighbors, dt, spacing) -> None:
+        """Adjust ``velocity`` and ``position`` of the fluid particles in place."""
+
+
+@dataclass
+class SolveInfo:
+    iterations: int
+    residual: float
+    setup_seconds: float
+    solve_seconds: float
+
+
+class LinearSolver(Component):
+    """Solves A x = b for the (symmetric positive definite) PPE matrix."""
+
+    family = "linear_solver"
+
+    @abstractmethod
+    def solve(self, matrix, rhs, x0) -> tuple[np.ndarray, SolveInfo]:
+        """Return the solution and how it went; ``x0`` is the warm start."""
+
+
+class Motion(Component):
+    """Prescribed rigid-body motion of the tank (walls and dummies)."""
+
+    family = "motion"
+
+    @abstractmethod
+    def rigid_transform(self, t: float, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Positions and velocities at time t of points given at their t = 0 positions."""
+
+
+FAMILIES: dict[str, type[Component]] = {
+    cls.family: cls
+    for cls in (Kernel, Gradient, Laplacian, Divergence, Source, FreeSurface, Boundary, Collision,
+                LinearSolver, Motion)
+}

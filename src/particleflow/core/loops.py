@@ -1,0 +1,35 @@
+"""Compiled loops shared by the scheme and several models.
+
+Each takes the kernel's compiled ``w(r, re)`` as an argument; numba specialises one loop per
+kernel, so no Python function is called per particle or per pair.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+
+@nb.njit(cache=True, parallel=True)
+def number_density_loop(position, indptr, indices, re, w, out):
+    """n_i = sum_{j != i, r_ij < re} w(r_ij, re) over all particles (Koshizuka & Oka 1996)."""
+    n, dim = position.shape
+    re2 = re * re
+    for i in nb.prange(n):
+        total = 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            r2 = 0.0
+            for d in range(dim):
+                delta = position[j, d] - position[i, d]
+                r2 += delta * delta
+            if r2 < re2:
+                total += w(np.sqrt(r2), re)
+        out[i] = total
+    return out
+
+
+def number_density(position, neighbors, re, kernel) -> np.ndarray:
+    out = np.empty(position.shape[0])
+    return number_density_loop(position, neighbors.indptr, neighbors.indices, re, kernel.weight,
+                               out)

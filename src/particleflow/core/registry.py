@@ -1,0 +1,95 @@
+"""Run-time selection of components by family and name (built on pluggy)."""
+
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any
+
+import pluggy
+
+from . import hookspecs
+from .component import Component
+from .errors import CaseError
+from .interfaces import FAMILIES
+
+
+@dataclass(frozen=True)
+class Entry:
+    cls: type[Component]
+    distribution: str
+
+
+class Registry:
+    """Every registered component, by family and name, with the distribution that provided it."""
+
+    def __init__(self, load_entry_points: bool = True):
+        self.plugin_manager = pluggy.PluginManager(hookspecs.PROJECT)
+        self.plugin_manager.add_hookspecs(hookspecs)
+        from .. import models  # the built-ins use the same hook as any plugin
+
+        self.plugin_manager.register(models, name="particleflow.models")
+        if load_entry_points:
+            self.plugin_manager.load_setuptools_entrypoints(hookspecs.PROJECT)
+        self.families: dict[str, dict[str, Entry]] = {family: {} for family in FAMILIES}
+        self._collect()
+
+    def _distribution_of(self, plugin) -> str:
+        for registered, dist in self.plugin_manager.list_plugin_distinfo():
+            if registered is plugin:
+                return f"{dist.metadata['name']} {dist.version}"
+        from .. import __version__
+
+        return f"particleflow {__version__}"
+
+    def _collect(self) -> None:
+        for impl in self.plugin_manager.hook.particleflow_components.get_hookimpls():
+            distribution = self._distribution_of(impl.plugin)
+            for cls in impl.function() or ():
+                self.add(cls, distribution)
+
+    def add(self, cls: type[Component], distribution: str = "local") -> None:
+        family = getattr(cls, "family", None)
+        if family not in FAMILIES or not issubclass(cls, FAMILIES[family]):
+            raise TypeError(f"{cls!r} must subclass one of the family interfaces "
+                            f"({', '.join(FAMILIES)})")
+        if not cls.name:
+            raise TypeError(f"{cls!r} has no name")
+        known = self.families[family]
+        if cls.name in known and known[cls.name].cls is not cls:
+            raise TypeError(f"{family} {cls.name!r} is registered twice: by "
+                            f"{known[cls.name].distribution} and {distribution}")
+        known[cls.name] = Entry(cls, distribution)
+
+    def names(self, family: str) -> list[str]:
+        return sorted(self.families[family])
+
+    def get(self, family: str, name: Any, path: str | None = None) -> type[Component]:
+        path = path or f"components.{family}.type"
+        if family not in self.families:
+            raise CaseError(path, f"unknown family {family!r}; known: {', '.join(FAMILIES)}")
+        known = self.families[family]
+        if not isinstance(name, str) or name not in known:
+            close = difflib.get_close_matches(str(name), list(known), n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise CaseError(path, f"{name!r} is not a registered {family}{hint}; "
+                                  f"registered: {', '.join(self.names(family))}")
+        return known[name].cls
+
+    def create(self, family: str, table: dict[str, Any], path: str | None = None) -> Component:
+        """Build a component from its case-file table ``{type = name, param = value, ...}``."""
+        path = path or f"components.{family}"
+        if not isinstance(table, dict):
+            raise CaseError(path, f"got {table!r}; expected a table with a 'type' key")
+        if "type" not in table:
+            raise CaseError(f"{path}.type", f"missing; registered {family} names: "
+                                            f"{', '.join(self.names(family))}")
+        cls = self.get(family, table["type"], f"{path}.type")
+        return cls.from_table(table, path)
+
+
+@lru_cache(maxsize=1)
+def default_registry() -> Registry:
+    """The process-wide registry: built-ins plus every installed plugin."""
+    return Registry()

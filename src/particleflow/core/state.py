@@ -1,0 +1,64 @@
+"""The particle state: a struct of arrays, one row per particle."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+#: Particle kinds. Fluid particles move by the equations; wall particles carry pressure and
+#: move with the tank; dummy particles only fill the number density behind the walls.
+FLUID, WALL, DUMMY = 0, 1, 2
+KIND_NAMES = {FLUID: "fluid", WALL: "wall", DUMMY: "dummy"}
+
+
+@dataclass
+class ParticleState:
+    """Positions and fields of all particles (SI units).
+
+    ``reference_position`` is where each particle sat at t = 0; wall and dummy particles are
+    placed by the motion model relative to it.
+    """
+
+    position: np.ndarray
+    velocity: np.ndarray
+    kind: np.ndarray
+    pressure: np.ndarray = field(default=None)
+    number_density: np.ndarray = field(default=None)
+    surface: np.ndarray = field(default=None)
+    reference_position: np.ndarray = field(default=None)
+    time: float = 0.0
+    step: int = 0
+
+    def __post_init__(self):
+        self.position = np.ascontiguousarray(self.position, dtype=np.float64)
+        n, dim = self.position.shape
+        self.velocity = np.ascontiguousarray(self.velocity, dtype=np.float64).reshape(n, dim)
+        self.kind = np.ascontiguousarray(self.kind, dtype=np.int8)
+        if self.kind.shape != (n,):
+            raise ValueError(f"kind must have shape ({n},), got {self.kind.shape}")
+        if self.pressure is None:
+            self.pressure = np.zeros(n)
+        if self.number_density is None:
+            self.number_density = np.zeros(n)
+        if self.surface is None:
+            self.surface = np.zeros(n, dtype=np.bool_)
+        if self.reference_position is None:
+            self.reference_position = self.position.copy()
+
+    @property
+    def count(self) -> int:
+        return self.position.shape[0]
+
+    @property
+    def dimensions(self) -> int:
+        return self.position.shape[1]
+
+    @property
+    def is_fluid(self) -> np.ndarray:
+        return self.kind == FLUID
+
+    @property
+    def is_boundary(self) -> np.ndarray:
+        """Wall and dummy particles: the ones that move with the tank."""
+        return self.kind != FLUID

@@ -1,0 +1,1 @@
+"""Collision models for particles that come too close."""

@@ -1,0 +1,57 @@
+"""Inelastic collision of too-close pairs (Koshizuka et al. 1998; as in MPS-Basic)."""
+
+import numba as nb
+import numpy as np
+
+from ...core.interfaces import Collision
+from ...core.params import Param
+from ...core.state import FLUID
+
+
+@nb.njit(cache=True, parallel=True)
+def collision_loop(position, velocity, kind, indptr, indices, distance, restitution, dt):
+    n, dim = position.shape
+    limit2 = distance * distance
+    new_velocity = velocity.copy()
+    for i in nb.prange(n):
+        if kind[i] != FLUID:
+            continue
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            r2 = 0.0
+            for d in range(dim):
+                delta = position[j, d] - position[i, d]
+                r2 += delta * delta
+            if r2 >= limit2 or r2 == 0.0:
+                continue
+            r = np.sqrt(r2)
+            approach = 0.0
+            for d in range(dim):
+                approach += (velocity[i, d] - velocity[j, d]) * (position[j, d] - position[i, d]) / r
+            if approach <= 0.0:
+                continue
+            # equal masses share the impulse; a wall does not move, so i takes all of it
+            share = 0.5 if kind[j] == FLUID else 1.0
+            impulse = (1.0 + restitution) * share * approach
+            for d in range(dim):
+                new_velocity[i, d] -= impulse * (position[j, d] - position[i, d]) / r
+    for i in nb.prange(n):
+        if kind[i] != FLUID:
+            continue
+        for d in range(dim):
+            position[i, d] += dt * (new_velocity[i, d] - velocity[i, d])
+            velocity[i, d] = new_velocity[i, d]
+
+
+class KoshizukaCollision(Collision):
+    name = "koshizuka"
+    reference = "Koshizuka, Nobe & Oka 1998; Lee et al. 2011"
+    params = {
+        "distance_ratio": Param(0.5, "pairs closer than this times l0 collide", low=0.0,
+                                low_open=True, high=1.0),
+        "restitution": Param(0.2, "coefficient of restitution", low=0.0, high=1.0),
+    }
+
+    def apply(self, position, velocity, kind, neighbors, dt, spacing):
+        collision_loop(position, velocity, kind, neighbors.indptr, neighbors.indices,
+                       self.distance_ratio * spacing, self.restitution, dt)

@@ -1,0 +1,11 @@
+"""No collision model (for ablations)."""
+
+from ...core.interfaces import Collision
+
+
+class NoCollision(Collision):
+    name = "none"
+    reference = "-"
+
+    def apply(self, position, velocity, kind, neighbors, dt, spacing):
+        return None

@@ -1,0 +1,48 @@
+"""Momentum-conserving pressure gradient (Tanaka & Masunaga 2010; paper eq. 4)."""
+
+import numba as nb
+import numpy as np
+
+from ...core.interfaces import Gradient
+
+
+@nb.njit(cache=True, parallel=True)
+def momentum_conserving_loop(position, pressure, indptr, indices, target, carries, re, scale, w,
+                             out):
+    """<grad P>_i = D/n0 sum_j (P_j + P_i) r_ij / |r_ij|^2 w(|r_ij|)  (eq. 4)."""
+    n, dim = position.shape
+    re2 = re * re
+    for i in nb.prange(n):
+        for d in range(dim):
+            out[i, d] = 0.0
+        if not target[i]:
+            continue
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            if not carries[j]:
+                continue
+            r2 = 0.0
+            for d in range(dim):
+                delta = position[j, d] - position[i, d]
+                r2 += delta * delta
+            if r2 >= re2:
+                continue
+            c = (pressure[j] + pressure[i]) / r2 * w(np.sqrt(r2), re)
+            for d in range(dim):
+                out[i, d] += c * (position[j, d] - position[i, d])
+        for d in range(dim):
+            out[i, d] *= scale
+    return out
+
+
+class MomentumConservingGradient(Gradient):
+    """Pairwise antisymmetric, so sum_i <grad P>_i = 0 and pair forces are repulsive."""
+
+    name = "momentum-conserving"
+    reference = "Tanaka & Masunaga, J. Comput. Phys. 229 (2010) 4279-4290; paper eq. 4"
+
+    def apply(self, position, field, neighbors, target, carries, re, n0, kernel):
+        out = np.empty_like(position)
+        dim = position.shape[1]
+        return momentum_conserving_loop(position, field, neighbors.indptr, neighbors.indices,
+                                        target, carries, re, dim / n0, kernel.weight, out)

@@ -1,0 +1,1 @@
+"""Weight functions w(r, re)."""

@@ -1,0 +1,1 @@
+"""Laplacian models (also give the PPE matrix)."""

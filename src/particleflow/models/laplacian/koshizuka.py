@@ -1,0 +1,115 @@
+"""The MPS Laplacian of Koshizuka et al. 1998 (paper eq. 5-6)."""
+
+import numba as nb
+import numpy as np
+
+from ...core.interfaces import Laplacian
+
+
+@nb.njit(cache=True, parallel=True)
+def laplacian_loop(position, field, indptr, indices, target, include, re, coef, w, out):
+    """<lap phi>_i = 2D/(n0 lambda) sum_j (phi_j - phi_i) w(|r_ij|)  (eq. 5); coef = 2D/(n0 lambda)."""
+    n, dim = position.shape
+    channels = field.shape[1]
+    re2 = re * re
+    for i in nb.prange(n):
+        for c in range(channels):
+            out[i, c] = 0.0
+        if not target[i]:
+            continue
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            if not include[j]:
+                continue
+            r2 = 0.0
+            for d in range(dim):
+                delta = position[j, d] - position[i, d]
+                r2 += delta * delta
+            if r2 >= re2:
+                continue
+            weight = w(np.sqrt(r2), re)
+            for c in range(channels):
+                out[i, c] += (field[j, c] - field[i, c]) * weight
+        for c in range(channels):
+            out[i, c] *= coef
+    return out
+
+
+@nb.njit(cache=True, parallel=True)
+def laplacian_matrix_loop(position, indptr, indices, rows, unknown, carries, re, coef, w):
+    """CSR of A = -lap over the unknowns: A_ii = coef sum_j w_ij, A_ij = -coef w_ij.
+
+    ``rows[r]`` is the particle of row r (ascending), ``unknown[i]`` its row or -1. Neighbours
+    that carry pressure but are not unknowns (free surface) add to the diagonal only (P_j = 0).
+    """
+    dim = position.shape[1]
+    re2 = re * re
+    nrows = rows.size
+    size = np.zeros(nrows + 1, dtype=np.int64)
+    for r in nb.prange(nrows):
+        i = rows[r]
+        count = 1
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            if unknown[j] < 0:
+                continue
+            r2 = 0.0
+            for d in range(dim):
+                delta = position[j, d] - position[i, d]
+                r2 += delta * delta
+            if r2 < re2:
+                count += 1
+        size[r + 1] = count
+    for r in range(nrows):
+        size[r + 1] += size[r]
+    cols = np.empty(size[nrows], dtype=np.int64)
+    data = np.empty(size[nrows])
+    for r in nb.prange(nrows):
+        i = rows[r]
+        slot = size[r]
+        diagonal_slot = -1
+        diagonal = 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            if not carries[j]:
+                continue
+            r2 = 0.0
+            for d in range(dim):
+                delta = position[j, d] - position[i, d]
+                r2 += delta * delta
+            if r2 >= re2:
+                continue
+            a = coef * w(np.sqrt(r2), re)
+            diagonal += a
+            if unknown[j] < 0:
+                continue
+            if diagonal_slot < 0 and j > i:
+                diagonal_slot = slot
+                slot += 1
+            cols[slot] = unknown[j]
+            data[slot] = -a
+            slot += 1
+        if diagonal_slot < 0:
+            diagonal_slot = slot
+        cols[diagonal_slot] = r
+        data[diagonal_slot] = diagonal
+    return size, cols, data
+
+
+class KoshizukaLaplacian(Laplacian):
+    name = "koshizuka"
+    reference = "Koshizuka, Nobe & Oka, Int. J. Numer. Meth. Fluids 26 (1998) 751-769; eq. 5-6"
+
+    def apply(self, position, field, neighbors, target, include, re, n0, lam, kernel):
+        dim = position.shape[1]
+        field2d = field.reshape(field.shape[0], -1)
+        out = np.empty_like(field2d, dtype=np.float64)
+        laplacian_loop(position, field2d, neighbors.indptr, neighbors.indices, target, include,
+                       re, 2.0 * dim / (n0 * lam), kernel.weight, out)
+        return out.reshape(field.shape)
+
+    def matrix(self, position, neighbors, unknown, carries, re, n0, lam, kernel):
+        dim = position.shape[1]
+        rows = np.flatnonzero(unknown >= 0)
+        return laplacian_matrix_loop(position, neighbors.indptr, neighbors.indices, rows,
+                                     unknown, carries, re, 2.0 * dim / (n0 * lam), kernel.weight)

@@ -1,0 +1,1 @@
+"""Solvers for the pressure Poisson equation."""

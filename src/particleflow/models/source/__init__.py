@@ -1,0 +1,1 @@
+"""Right-hand sides of the pressure Poisson equation."""

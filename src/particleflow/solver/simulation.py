@@ -1,0 +1,89 @@
+"""The simulation: the particle state, the chosen components and the pipeline that steps them."""
+
+from __future__ import annotations
+
+import time
+from contextlib import contextmanager
+
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+from ..core.lattice import laplacian_lambda, reference_number_density, surface_vector_norm
+from ..core.pipeline import Pipeline
+from ..core.state import FLUID, ParticleState
+from .settings import Settings
+from .stages import mps_stages
+
+#: the stage timings the benchmark reports, besides the stages themselves
+SUB_TIMINGS = ("ppe_assembly", "preconditioner", "solve")
+
+
+class Simulation:
+    """Owns the algorithm's skeleton only: the physics lives in the components and the stages.
+
+    ``components`` maps each family name to a component instance (see
+    :data:`particleflow.core.interfaces.FAMILIES`).
+    """
+
+    def __init__(self, state: ParticleState, components: dict, settings: Settings,
+                 probes=(), pipeline: Pipeline | None = None):
+        self.state = state
+        self.settings = settings
+        self.components = dict(components)
+        for family, component in self.components.items():
+            setattr(self, family, component)
+        self.probes = list(probes)
+        self.pipeline = pipeline or Pipeline(mps_stages())
+        self.neighbors = None
+        self.solve_info = None
+        self.timings: dict[str, float] = {}
+        self.probe_values: list[float] = []
+        self._reference_constants()
+        self.refresh_masks()
+
+    def _reference_constants(self) -> None:
+        s, dim = self.settings, self.settings.dimensions
+        self.n0 = {use: reference_number_density(self.kernel, dim, s.spacing, radius)
+                   for use, radius in s.radii.items()}
+        self.lam = laplacian_lambda(self.kernel, dim, s.spacing, s.radii["laplacian"])
+        self.surface_vector_norm = surface_vector_norm(self.kernel, dim, s.spacing,
+                                                       s.radii["number_density"])
+
+    def refresh_masks(self) -> None:
+        """Masks that depend only on the particle kinds (call after changing the kinds)."""
+        kind = self.state.kind
+        self.fluid = kind == FLUID
+        self.carries = np.asarray(self.boundary.carries_pressure(kind), dtype=np.bool_)
+        self.all_particles = np.ones(kind.size, dtype=np.bool_)
+
+    def read_probes(self) -> list[float]:
+        self.probe_values = [probe.read(self) for probe in self.probes]
+        return self.probe_values
+
+    def step(self) -> dict[str, float]:
+        """Advance one time step; returns the seconds spent per stage and sub-stage."""
+        self.timings = {}
+        seconds = self.pipeline.run(self)
+        self.state.time += self.settings.dt
+        self.state.step += 1
+        start = time.perf_counter()
+        self.read_probes()
+        seconds["probes"] = time.perf_counter() - start
+        seconds.update(self.timings)
+        return seconds
+
+    @property
+    def steps_total(self) -> int:
+        return int(round(self.settings.end_time / self.settings.dt))
+
+    @property
+    def finished(self) -> bool:
+        return self.state.step >= self.steps_total
+
+
+@contextmanager
+def single_threaded_blas():
+    """BLAS threads spinning next to numba's slow the loops down 3-100x on 2 cores; pyamg's coarse
+    solve is the only BLAS user, and one thread is as fast for its small dense problem."""
+    with threadpool_limits(limits=1, user_api="blas"):
+        yield

@@ -1,0 +1,144 @@
+"""The stages of the default MPS time step (see docs/theory.md for the equations).
+
+Each stage is a function of the simulation; the pipeline runs them in order:
+
+1. ``move_walls``: walls and dummies take the motion's position and velocity at t + dt
+2. ``explicit``: u* = u + dt (nu lap u + g), r* = r + dt u* for the fluid (eq. 2 without P)
+3. ``neighbors``: cell-linked lists at r*, used by every later stage of the step
+4. ``collision``: velocity correction of too-close pairs
+5. ``density``: n* at r*
+6. ``surface``: the free-surface (Dirichlet) mask
+7. ``pressure``: assemble and solve the PPE (eq. 7) for P^{n+1}
+8. ``correction``: u = u* - dt/rho grad P (eq. 4), r = r* + dt (u - u*)
+
+The simulation then advances the clock and reads the probes.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
+
+from ..core.errors import SimulationError
+from ..core.interfaces import SourceInputs, SurfaceInputs
+from ..core.loops import number_density
+from ..core.neighbors import find_neighbors
+from ..core.state import FLUID
+
+
+def move_walls(sim) -> None:
+    state, boundary = sim.state, sim.state.kind != FLUID
+    t_next = state.time + sim.settings.dt
+    position, velocity = sim.motion.rigid_transform(t_next, state.reference_position[boundary])
+    state.position[boundary] = position
+    state.velocity[boundary] = velocity
+
+
+def explicit(sim) -> None:
+    state, s = sim.state, sim.settings
+    fluid = sim.fluid
+    if sim.neighbors is None:
+        sim.neighbors = find_neighbors(state.position, s.search_radius)
+    re = s.radii["laplacian"]
+    viscous = sim.laplacian.apply(state.position, state.velocity, sim.neighbors, fluid,
+                                  sim.all_particles, re, sim.n0["laplacian"], sim.lam, sim.kernel)
+    state.velocity[fluid] += s.dt * (s.viscosity * viscous[fluid] + s.gravity)
+    state.position[fluid] += s.dt * state.velocity[fluid]
+
+
+def neighbors(sim) -> None:
+    sim.neighbors = find_neighbors(sim.state.position, sim.settings.search_radius)
+
+
+def collision(sim) -> None:
+    state = sim.state
+    sim.collision.apply(state.position, state.velocity, state.kind, sim.neighbors,
+                        sim.settings.dt, sim.settings.spacing)
+
+
+def density(sim) -> None:
+    sim.state.number_density = number_density(sim.state.position, sim.neighbors,
+                                              sim.settings.radii["number_density"], sim.kernel)
+
+
+def surface(sim) -> None:
+    state = sim.state
+    inputs = SurfaceInputs(state.position, state.number_density, sim.neighbors, state.kind,
+                           sim.settings.radii["number_density"], sim.n0["number_density"],
+                           sim.kernel, sim.surface_vector_norm)
+    state.surface = np.asarray(sim.free_surface.detect(inputs), dtype=np.bool_)
+
+
+def _assemble(sim, unknown_mask):
+    state, s = sim.state, sim.settings
+    unknown = np.full(state.count, -1, dtype=np.int64)
+    rows = np.flatnonzero(unknown_mask)
+    unknown[rows] = np.arange(rows.size)
+    indptr, indices, data = sim.laplacian.matrix(state.position, sim.neighbors, unknown,
+                                                 sim.carries, s.radii["laplacian"],
+                                                 sim.n0["laplacian"], sim.lam, sim.kernel)
+    matrix = sp.csr_matrix((data, indices, indptr), shape=(rows.size, rows.size))
+    return rows, matrix
+
+
+def _floating(matrix) -> np.ndarray:
+    """Rows in connected groups that touch no Dirichlet particle (their PPE is singular)."""
+    anchored = np.asarray(matrix.sum(axis=1)).ravel() > 1e-12 * matrix.diagonal()
+    count, label = connected_components(matrix, directed=False)
+    if count == 1:
+        return np.zeros(matrix.shape[0], dtype=bool) if anchored.any() else np.ones_like(anchored)
+    has_anchor = np.zeros(count, dtype=bool)
+    has_anchor[label[anchored]] = True
+    return ~has_anchor[label]
+
+
+def pressure(sim) -> None:
+    state, s = sim.state, sim.settings
+    start = time.perf_counter()
+    unknown_mask = sim.carries & ~state.surface
+    rows, matrix = _assemble(sim, unknown_mask)
+    floating = _floating(matrix)
+    if floating.any():
+        # isolated drops no surface test caught: give them P = 0 like the surface
+        unknown_mask[rows[floating]] = False
+        rows, matrix = _assemble(sim, unknown_mask)
+    inputs = SourceInputs(
+        s.density, s.dt, state.number_density, sim.n0["number_density"],
+        lambda: sim.divergence.apply(state.position, state.velocity, sim.neighbors, unknown_mask,
+                                     s.radii["gradient"], sim.n0["gradient"], sim.kernel))
+    rhs = -np.asarray(sim.source.rhs(inputs))[rows]
+    sim.timings["ppe_assembly"] = time.perf_counter() - start
+    result = np.zeros(state.count)
+    if rows.size:
+        solution, info = sim.linear_solver.solve(matrix, rhs, state.pressure[rows])
+        sim.solve_info = info
+        sim.timings["preconditioner"] = info.setup_seconds
+        sim.timings["solve"] = info.solve_seconds
+        result[rows] = solution
+    if s.clamp_negative_pressure:
+        np.maximum(result, 0.0, out=result)
+    state.pressure = result
+
+
+def correction(sim) -> None:
+    state, s = sim.state, sim.settings
+    fluid = sim.fluid
+    gradient = sim.gradient.apply(state.position, state.pressure, sim.neighbors, fluid,
+                                  sim.carries, s.radii["gradient"], sim.n0["gradient"], sim.kernel)
+    change = -s.dt / s.density * gradient[fluid]
+    state.velocity[fluid] += change
+    state.position[fluid] += s.dt * change
+    if not (np.isfinite(state.position[fluid]).all() and np.isfinite(state.velocity[fluid]).all()):
+        bad = np.flatnonzero(~np.isfinite(state.position).all(axis=1))
+        raise SimulationError(f"non-finite positions or velocities at step {state.step + 1} "
+                              f"(t = {state.time + s.dt:.6g} s), particles {bad[:10].tolist()}")
+
+
+def mps_stages():
+    """The default MPS time step as (name, stage) pairs."""
+    return [("move_walls", move_walls), ("explicit", explicit), ("neighbors", neighbors),
+            ("collision", collision), ("density", density), ("surface", surface),
+            ("pressure", pressure), ("correction", correction)]
