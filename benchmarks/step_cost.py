@@ -1,0 +1,97 @@
+"""Median cost per time step, by stage, of the MPS pipeline on a benchmark case.
+
+    python benchmarks/step_cost.py                # dam break, ~13,400 particles
+    python benchmarks/step_cost.py --steps 500 --warmup 10
+
+The dam break is the one PolyMPS is timed on: tank 1.608 m x 0.6 m inner (1.61 m rounded down to
+a whole number of spacings), water 0.6 m x 0.3 m at the left wall, l0 = 0.004 m, dt = 2e-4 s,
+one wall layer and two dummy layers. The last line is machine-readable:
+``particles=N steps=S total_ms_per_step=X``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import sys
+import time
+
+from particleflow.io.case_file import build_simulation, case_from_text
+from particleflow.solver.simulation import single_threaded_blas
+
+DAM_BREAK = """
+[case]
+name = "benchmark_dam_break"
+spacing = 0.004
+[time]
+dt = 2.0e-4
+end = 10.0
+[geometry.tank]
+width = 1.608
+height = 0.6
+[[geometry.blocks]]
+origin = [0.0, 0.0]
+size = [0.6, 0.3]
+"""
+
+CASES = {"dam_break": DAM_BREAK}
+
+#: the issue's stage names, and the pipeline entries that make each up
+GROUPS = {
+    "neighbours": ("neighbors",),
+    "explicit part": ("move_walls", "explicit", "collision"),
+    "density": ("density",),
+    "surface": ("surface",),
+    "PPE assembly": ("ppe_assembly",),
+    "preconditioner setup": ("preconditioner",),
+    "solve": ("solve",),
+    "correction": ("correction",),
+    "probes": ("probes",),
+}
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--case", choices=sorted(CASES), default="dam_break")
+    parser.add_argument("--steps", type=int, default=500, help="timed steps (>= 200)")
+    parser.add_argument("--warmup", type=int, default=10, help="untimed steps first")
+    parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
+                        help="case override, e.g. components.linear_solver.type=cg")
+    args = parser.parse_args(argv)
+    case = case_from_text(CASES[args.case], args.set)
+    sim = build_simulation(case)
+    rows: list[dict[str, float]] = []
+    iterations: list[int] = []
+    with single_threaded_blas():
+        for k in range(args.warmup + args.steps):
+            start = time.perf_counter()
+            seconds = sim.step()
+            seconds["total"] = time.perf_counter() - start
+            if k >= args.warmup:
+                rows.append(seconds)
+                iterations.append(sim.solve_info.iterations)
+    pressure_total = [r["pressure"] for r in rows]
+    print(f"# {args.case}: {sim.state.count} particles ({int(sim.fluid.sum())} fluid), "
+          f"{args.steps} steps after {args.warmup} warm-up, t = {sim.state.time:.3f} s")
+    print(f"# {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+          f"python {sys.version.split()[0]}; overrides: {args.set or 'none'}")
+    print(f"{'stage':<22}{'median ms':>10}")
+    for label, keys in GROUPS.items():
+        median = statistics.median(sum(r.get(k, 0.0) for k in keys) for r in rows) * 1e3
+        print(f"{label:<22}{median:>10.2f}")
+    other = statistics.median(r["pressure"] - r.get("ppe_assembly", 0) - r.get("preconditioner", 0)
+                              - r.get("solve", 0) for r in rows) * 1e3
+    print(f"{'(PPE other)':<22}{other:>10.2f}")
+    total = statistics.median(r["total"] for r in rows) * 1e3
+    print(f"{'total':<22}{total:>10.2f}")
+    print(f"PPE iterations: median {statistics.median(iterations):.0f}, "
+          f"max {max(iterations)}; pressure stage median "
+          f"{statistics.median(pressure_total) * 1e3:.2f} ms")
+    print(f"particles={sim.state.count} steps={args.steps} total_ms_per_step={total:.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,335 @@
+"""Case files: TOML in, a validated case out, and the simulation built from it.
+
+Every field is checked before any work: types, ranges, geometry that fits, components that exist
+and parameters they accept. Unknown keys are errors with the nearest known key suggested. A case
+file is only data: nothing in it is executed.
+"""
+
+from __future__ import annotations
+
+import copy
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..core.errors import CaseError
+from ..core.interfaces import FAMILIES
+from ..core.params import REQUIRED, Param, check_table, join, suggest
+from ..core.registry import Registry, default_registry
+
+SECTIONS: dict[str, dict[str, Param]] = {
+    "case": {
+        "name": Param("case", "a name for the run", kind=str),
+        "dimensions": Param(2, "number of space dimensions D (only 2 is implemented)", kind=int,
+                            low=2, high=2),
+        "spacing": Param(REQUIRED, "initial particle spacing l0", low=0.0, low_open=True,
+                         unit="m"),
+    },
+    "fluid": {
+        "density": Param(1000.0, "rho", low=0.0, low_open=True, unit="kg/m^3"),
+        "viscosity": Param(1.0e-6, "kinematic viscosity nu", low=0.0, unit="m^2/s"),
+        "gravity": Param([0.0, -9.81], "body acceleration", kind=list, length=2, unit="m/s^2"),
+    },
+    "time": {
+        "dt": Param(REQUIRED, "time step", low=0.0, low_open=True, unit="s"),
+        "end": Param(REQUIRED, "end time", low=0.0, low_open=True, unit="s"),
+    },
+    "influence_radius": {
+        "number_density": Param(2.1, "re for number density and free surface, in l0",
+                                low=1.0, low_open=True, high=6.0),
+        "gradient": Param(2.1, "re for gradient and divergence, in l0", low=1.0, low_open=True,
+                          high=6.0),
+        "laplacian": Param(3.1, "re for the Laplacian (viscosity, PPE), in l0", low=1.0,
+                           low_open=True, high=6.0),
+    },
+    "scheme": {
+        "clamp_negative_pressure": Param(True, "set P < 0 to 0 after the solve", kind=bool),
+        "neighbor_skin": Param(0.0, "extra neighbour-search reach, in l0", low=0.0, high=2.0),
+    },
+    "output": {
+        "every": Param(0.01, "simulated time between snapshots", low=0.0, low_open=True,
+                       unit="s"),
+        "snapshots": Param(True, "write particle snapshots", kind=bool),
+        "progress_every": Param(2.0, "wall-clock seconds between progress lines", low=0.0,
+                                unit="s"),
+    },
+}
+
+TANK = {
+    "width": Param(REQUIRED, "inner width L", low=0.0, low_open=True, unit="m"),
+    "height": Param(REQUIRED, "inner height H", low=0.0, low_open=True, unit="m"),
+    "fill_depth": Param(0.0, "depth d of water filling the whole width (0: none)", low=0.0,
+                        unit="m"),
+    "roof": Param(False, "close the tank at the top", kind=bool),
+}
+BLOCK = {
+    "origin": Param(REQUIRED, "lower-left corner in the tank frame", kind=list, length=2,
+                    unit="m"),
+    "size": Param(REQUIRED, "width and height", kind=list, length=2, low=0.0, low_open=True,
+                  unit="m"),
+}
+PROBES = {
+    "pressure": {
+        "name": Param(REQUIRED, "column name in probes.csv", kind=str),
+        "type": Param("pressure", "probe type", kind=str),
+        "position": Param(REQUIRED, "point in the tank frame at t = 0", kind=list, length=2,
+                          unit="m"),
+        "radius": Param(2.1, "averaging radius, in l0", low=0.0, low_open=True, high=10.0),
+    },
+    "extent": {
+        "name": Param(REQUIRED, "column name in probes.csv", kind=str),
+        "type": Param("extent", "probe type", kind=str),
+        "axis": Param(0, "0 for x, 1 for y", kind=int, low=0, high=1),
+    },
+}
+TOP_LEVEL = list(SECTIONS) + ["geometry", "motion", "components", "probes"]
+
+
+@dataclass
+class Case:
+    """A validated case: ``values`` holds every field with defaults filled in."""
+
+    values: dict[str, Any]
+    text: str = ""
+    source: str = ""
+    overrides: list[str] = field(default_factory=list)
+    components: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def spacing(self) -> float:
+        return self.values["case"]["spacing"]
+
+
+def parse_value(text: str) -> Any:
+    """A value given on the command line, read as TOML (``0.5``, ``"pnd"``, ``[1, 2]``).
+
+    Bare words that are not TOML values are taken as strings, so ``type=pnd`` works.
+    """
+    try:
+        return tomllib.loads(f"value = {text}")["value"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def set_dotted(table: dict, path: str, value: Any) -> None:
+    """Set ``a.b.c`` (list items by index: ``probes.0.radius``) in a nested dict."""
+    keys = path.split(".")
+    if not path or any(not key for key in keys):
+        raise CaseError(path, "an override needs a dotted path like time.end=0.5")
+    node: Any = table
+    for depth, key in enumerate(keys[:-1]):
+        where = ".".join(keys[: depth + 1])
+        if isinstance(node, list):
+            node = _list_item(node, key, where)
+            continue
+        if key not in node:
+            node[key] = {}
+        node = node[key]
+        if not isinstance(node, (dict, list)):
+            raise CaseError(where, f"is a value ({node!r}), not a table")
+    last = keys[-1]
+    if isinstance(node, list):
+        index = _index(node, last, path)
+        node[index] = value
+    else:
+        node[last] = value
+
+
+def _index(items: list, key: str, where: str) -> int:
+    if not key.isdigit() or int(key) >= len(items):
+        raise CaseError(where, f"{key!r} is not an index of this list of {len(items)} entries")
+    return int(key)
+
+
+def _list_item(items: list, key: str, where: str):
+    return items[_index(items, key, where)]
+
+
+def parse_overrides(overrides: list[str]) -> list[tuple[str, Any]]:
+    out = []
+    for item in overrides:
+        if "=" not in item:
+            raise CaseError(item, "an override must look like dotted.path=value")
+        path, text = item.split("=", 1)
+        out.append((path.strip(), parse_value(text.strip())))
+    return out
+
+
+def load_case(path: str | Path, overrides: list[str] = (), registry: Registry | None = None) -> Case:
+    """Read, override and validate a case file."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as error:
+        raise CaseError("", f"cannot read case file {path}: {error.strerror}") from None
+    return case_from_text(text, overrides, registry, source=str(path))
+
+
+def case_from_text(text: str, overrides: list[str] = (), registry: Registry | None = None,
+                   source: str = "<text>") -> Case:
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise CaseError("", f"{source} is not valid TOML: {error}") from None
+    for dotted, value in parse_overrides(list(overrides)):
+        set_dotted(raw, dotted, value)
+    case = validate(raw, registry)
+    case.text, case.source, case.overrides = text, source, list(overrides)
+    return case
+
+
+def validate(raw: dict, registry: Registry | None = None) -> Case:
+    registry = registry or default_registry()
+    raw = copy.deepcopy(raw)
+    for key in raw:
+        if key not in TOP_LEVEL:
+            raise CaseError(key, suggest(key, TOP_LEVEL))
+    values = {name: check_table(raw.get(name, {}), params, name)
+              for name, params in SECTIONS.items()}
+    if values["time"]["end"] < values["time"]["dt"]:
+        raise CaseError("time.end", f"{values['time']['end']!r} s is shorter than one time step "
+                                    f"(time.dt = {values['time']['dt']!r} s)")
+    values["geometry"] = _geometry(raw.get("geometry"), values["case"]["spacing"])
+    components = _components(raw, registry)
+    values["motion"] = components["motion"].describe()
+    values["components"] = {family: c.describe() for family, c in components.items()
+                            if family != "motion"}
+    values["probes"] = _probes(raw.get("probes", []), values)
+    return Case(values, components=components)
+
+
+def _geometry(raw: Any, spacing: float) -> dict:
+    from ..cases.geometry import cell_count
+
+    if raw is None:
+        raise CaseError("geometry.tank", "missing; a case needs a tank")
+    if not isinstance(raw, dict):
+        raise CaseError("geometry", f"got {raw!r}; expected a table")
+    for key in raw:
+        if key not in ("tank", "blocks"):
+            raise CaseError(join("geometry", key), suggest(key, ["tank", "blocks"]))
+    if "tank" not in raw:
+        raise CaseError("geometry.tank", "missing; a case needs a tank")
+    tank = check_table(raw["tank"], TANK, "geometry.tank")
+    cell_count(tank["width"], spacing, "geometry.tank.width")
+    cell_count(tank["height"], spacing, "geometry.tank.height")
+    if tank["fill_depth"] > tank["height"]:
+        raise CaseError("geometry.tank.fill_depth", f"{tank['fill_depth']!r} m is deeper than the "
+                                                    f"tank (height {tank['height']!r} m)")
+    if tank["fill_depth"] > 0:
+        cell_count(tank["fill_depth"], spacing, "geometry.tank.fill_depth")
+    blocks_raw = raw.get("blocks", [])
+    if not isinstance(blocks_raw, list):
+        raise CaseError("geometry.blocks", "expected a list of tables ([[geometry.blocks]])")
+    blocks = []
+    for k, block in enumerate(blocks_raw):
+        where = f"geometry.blocks.{k}"
+        block = check_table(block, BLOCK, where)
+        for d, (low, size, top) in enumerate(zip(block["origin"], block["size"],
+                                                 (tank["width"], tank["height"]))):
+            if low < -1e-12 or low + size > top + 1e-9 * spacing:
+                raise CaseError(f"{where}.origin", f"the block {block['origin']} + {block['size']}"
+                                                   f" does not fit inside the tank [0, {top}] "
+                                                   f"along axis {d}")
+        blocks.append(block)
+    if tank["fill_depth"] == 0 and not blocks:
+        raise CaseError("geometry", "no fluid: give geometry.tank.fill_depth or [[geometry.blocks]]")
+    return {"tank": tank, "blocks": blocks}
+
+
+def _components(raw: dict, registry: Registry) -> dict:
+    from ..models import DEFAULTS
+
+    tables = raw.get("components", {})
+    if not isinstance(tables, dict):
+        raise CaseError("components", f"got {tables!r}; expected a table of families")
+    families = [f for f in FAMILIES if f != "motion"]
+    for family in tables:
+        if family not in families:
+            raise CaseError(join("components", family), suggest(family, families))
+    components = {}
+    for family in families:
+        table = tables.get(family, {"type": DEFAULTS[family]})
+        if isinstance(table, dict) and "type" not in table:
+            table = {"type": DEFAULTS[family], **table}
+        components[family] = registry.create(family, table, f"components.{family}")
+    motion = raw.get("motion", {"type": DEFAULTS["motion"]})
+    if isinstance(motion, dict) and "type" not in motion:
+        motion = {"type": DEFAULTS["motion"], **motion}
+    components["motion"] = registry.create("motion", motion, "motion")
+    return components
+
+
+def _probes(raw: Any, values: dict) -> list[dict]:
+    if not isinstance(raw, list):
+        raise CaseError("probes", "expected a list of tables ([[probes]])")
+    out, names = [], set()
+    tank = values["geometry"]["tank"]
+    for k, probe in enumerate(raw):
+        where = f"probes.{k}"
+        if not isinstance(probe, dict):
+            raise CaseError(where, f"got {probe!r}; expected a table")
+        kind = probe.get("type", "pressure")
+        if kind not in PROBES:
+            raise CaseError(f"{where}.type", f"{kind!r} is not a probe type; known: "
+                                             f"{', '.join(PROBES)}")
+        probe = check_table(probe, PROBES[kind], where)
+        if probe["name"] in names:
+            raise CaseError(f"{where}.name", f"{probe['name']!r} is used by another probe")
+        names.add(probe["name"])
+        if kind == "pressure":
+            for d, (x, top) in enumerate(zip(probe["position"], (tank["width"], tank["height"]))):
+                if not -1e-9 <= x <= top + 1e-9:
+                    raise CaseError(f"{where}.position[{d}]", f"{x!r} m is outside the tank "
+                                                              f"[0, {top}]")
+        out.append(probe)
+    return out
+
+
+def build_simulation(case: Case):
+    """The simulation a validated case describes."""
+    from ..cases import geometry
+    from ..cases.probes import ExtentProbe, PressureProbe
+    from ..core.state import ParticleState
+    from ..solver.settings import Settings
+    from ..solver.simulation import Simulation
+
+    v = case.values
+    spacing = v["case"]["spacing"]
+    radii = {use: ratio * spacing for use, ratio in v["influence_radius"].items()}
+    components = case.components
+    wall_layers, dummy_layers = components["boundary"].layers(spacing, radii)
+    tank = v["geometry"]["tank"]
+    parts = []
+    blocks = list(v["geometry"]["blocks"])
+    if tank["fill_depth"] > 0:
+        blocks.insert(0, {"origin": [0.0, 0.0], "size": [tank["width"], tank["fill_depth"]]})
+    for k, block in enumerate(blocks):
+        fluid = geometry.fluid_block(block["origin"], block["size"], spacing,
+                                     f"geometry.blocks.{k}")
+        parts.append((fluid, geometry.fluid_kinds(len(fluid))))
+    parts.append(geometry.tank(tank["width"], tank["height"], spacing, wall_layers, dummy_layers,
+                               roof=tank["roof"]))
+    position, kind = geometry.assemble(parts)
+    fluid_points = position[kind == 0]
+    keys = np.round(fluid_points / spacing * 2).astype(np.int64)
+    if np.unique(keys, axis=0).shape[0] != keys.shape[0]:
+        raise CaseError("geometry.blocks", "fluid blocks overlap each other or the fill depth")
+    state = ParticleState(position, np.zeros_like(position), kind)
+    settings = Settings(
+        spacing=spacing, density=v["fluid"]["density"], viscosity=v["fluid"]["viscosity"],
+        gravity=np.array(v["fluid"]["gravity"], dtype=np.float64), dt=v["time"]["dt"],
+        end_time=v["time"]["end"], radii=radii,
+        clamp_negative_pressure=v["scheme"]["clamp_negative_pressure"],
+        neighbor_skin=v["scheme"]["neighbor_skin"] * spacing)
+    probes = []
+    for probe in v["probes"]:
+        if probe["type"] == "pressure":
+            probes.append(PressureProbe(probe["name"], probe["position"],
+                                        probe["radius"] * spacing))
+        else:
+            probes.append(ExtentProbe(probe["name"], probe["axis"]))
+    return Simulation(state, components, settings, probes)

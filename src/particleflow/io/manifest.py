@@ -1,0 +1,48 @@
+"""The run folder's manifest.json: what ran, with which parts, on which versions."""
+
+from __future__ import annotations
+
+import json
+import platform
+import sys
+from datetime import datetime, timezone
+from importlib import metadata
+
+PACKAGES = ("particleflow", "numpy", "scipy", "numba", "pyamg", "meshio", "pluggy", "matplotlib")
+
+
+def package_versions() -> dict[str, str]:
+    versions = {"python": sys.version.split()[0]}
+    for name in PACKAGES:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = "not installed"
+    return versions
+
+
+def build_manifest(case, simulation, registry) -> dict:
+    state = simulation.state
+    providers = {family: registry.families[family][c.name].distribution
+                 for family, c in case.components.items() if c.name in registry.families[family]}
+    return {
+        "format": "particleflow-run/1",
+        "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "status": "running",
+        "case_source": case.source,
+        "overrides": case.overrides,
+        "components": case.values["components"] | {"motion": case.values["motion"]},
+        "component_distributions": providers,
+        "case": case.values,
+        "case_text": case.text,
+        "particles": {"total": int(state.count), "fluid": int((state.kind == 0).sum()),
+                      "wall": int((state.kind == 1).sum()), "dummy": int((state.kind == 2).sum())},
+        "reference": {"n0": simulation.n0, "lambda": simulation.lam,
+                      "surface_vector_norm": simulation.surface_vector_norm},
+        "versions": package_versions(),
+        "platform": platform.platform(),
+    }
+
+
+def dumps(manifest: dict) -> str:
+    return json.dumps(manifest, indent=2, default=float) + "\n"

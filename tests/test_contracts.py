@@ -1,0 +1,185 @@
+"""The contract of every family, checked for every registered implementation (plugins included)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from hypothesis import given, settings, strategies as st
+
+from particleflow.core.interfaces import FAMILIES, SourceInputs, SurfaceInputs
+from particleflow.core.lattice import (laplacian_lambda, reference_number_density,
+                                       surface_vector_norm)
+from particleflow.core.loops import number_density
+from particleflow.core.state import DUMMY, FLUID, WALL
+
+from conftest import REGISTRY, component, find_neighbors, interior, lattice, registered
+
+SPACING = 0.01
+
+
+def test_every_family_has_a_registered_model():
+    for family in FAMILIES:
+        assert registered(family), family
+
+
+@pytest.mark.parametrize("family", list(FAMILIES))
+def test_every_model_builds_with_its_defaults_and_describes_itself(family):
+    for name in registered(family):
+        model = component(family, name)
+        assert model.describe()["type"] == name
+        assert isinstance(model, FAMILIES[family])
+
+
+@pytest.mark.parametrize("name", registered("kernel"))
+@settings(max_examples=60, deadline=None)
+@given(re=st.floats(1e-3, 1.0), fractions=st.lists(st.floats(0.0, 2.0), min_size=2, max_size=20))
+def test_kernel_contract(name, re, fractions):
+    kernel = component("kernel", name)
+    r = np.sort(np.array(fractions)) * re
+    w = kernel(r, re)
+    assert np.all(w >= 0.0)
+    assert np.all(w[r >= re] == 0.0)
+    inside = r < re
+    assert np.all(np.diff(w[inside]) <= 1e-12 * max(1.0, w[inside].max(initial=0.0)))
+    assert kernel(np.array([re]), re)[0] == 0.0
+
+
+@pytest.mark.parametrize("name", registered("gradient"))
+def test_gradient_of_a_constant_vanishes_inside_a_lattice(name):
+    kernel = component("kernel", "nonsingular")
+    points = lattice(12, SPACING)
+    re = 2.1 * SPACING
+    neighbors = find_neighbors(points, re)
+    n0 = reference_number_density(kernel, 2, SPACING, re)
+    inside = interior(points, SPACING, re)
+    out = component("gradient", name).apply(points, np.full(len(points), 5.0), neighbors, inside,
+                                            np.ones(len(points), bool), re, n0, kernel)
+    assert out.shape == points.shape
+    assert np.abs(out[inside]).max() < 1e-8 * 5.0 / SPACING
+    assert np.all(out[~inside] == 0.0)
+
+
+@pytest.mark.parametrize("name", registered("divergence"))
+def test_divergence_of_a_linear_velocity_on_a_lattice(name):
+    kernel = component("kernel", "nonsingular")
+    points = lattice(12, SPACING)
+    re = 2.1 * SPACING
+    neighbors = find_neighbors(points, re)
+    n0 = reference_number_density(kernel, 2, SPACING, re)
+    inside = interior(points, SPACING, re)
+    velocity = points @ np.array([[0.7, 0.2], [-0.4, 1.5]])  # div = 0.7 + 1.5
+    out = component("divergence", name).apply(points, velocity, neighbors, inside, re, n0, kernel)
+    assert np.allclose(out[inside], 2.2, rtol=1e-10)
+
+
+@pytest.mark.parametrize("name", registered("source"))
+@settings(max_examples=20, deadline=None)
+@given(dt=st.floats(1e-5, 1e-2), density=st.floats(1.0, 2000.0))
+def test_source_vanishes_for_an_undisturbed_fluid_and_is_finite(name, dt, density):
+    source = component("source", name)
+    n0 = 6.0
+    still = SourceInputs(density, dt, np.full(10, n0), n0, lambda: np.zeros(10))
+    assert np.allclose(source.rhs(still), 0.0)
+    squeezed = SourceInputs(density, dt, np.full(10, 1.01 * n0), n0, lambda: np.full(10, -1.0))
+    rhs = np.asarray(source.rhs(squeezed))
+    assert rhs.shape == (10,) and np.all(np.isfinite(rhs))
+    # a compressed, converging fluid needs a positive pressure: lap P < 0
+    assert np.all(rhs < 0.0)
+
+
+def _block_with_surface():
+    """A block of fluid on a lattice in empty space: every edge of it is a free surface."""
+    points = lattice(14, SPACING)
+    kind = np.full(len(points), FLUID, dtype=np.int8)
+    return points, kind
+
+
+@pytest.mark.parametrize("name", registered("free_surface"))
+def test_free_surface_finds_the_top_row_and_not_the_inside(name):
+    kernel = component("kernel", "nonsingular")
+    points, kind = _block_with_surface()
+    re = 2.1 * SPACING
+    neighbors = find_neighbors(points, re)
+    n0 = reference_number_density(kernel, 2, SPACING, re)
+    density = number_density(points, neighbors, re, kernel)
+    inputs = SurfaceInputs(points, density, neighbors, kind, re, n0, kernel,
+                           surface_vector_norm(kernel, 2, SPACING, re))
+    surface = np.asarray(component("free_surface", name).detect(inputs))
+    assert surface.dtype == np.bool_ and surface.shape == (len(points),)
+    top = np.isclose(points[:, 1], points[:, 1].max())
+    assert surface[top].all()
+    assert not surface[interior(points, SPACING, re)].any()
+    dummy = kind.copy()
+    dummy[:] = DUMMY
+    inputs.kind = dummy
+    assert not np.asarray(component("free_surface", name).detect(inputs)).any()
+
+
+@pytest.mark.parametrize("name", registered("boundary"))
+def test_boundary_fluid_carries_pressure_and_layers_fill_the_radius(name):
+    boundary = component("boundary", name)
+    kind = np.array([FLUID, WALL, DUMMY], dtype=np.int8)
+    carries = np.asarray(boundary.carries_pressure(kind))
+    assert carries[0]
+    walls, dummies = boundary.layers(SPACING, {"number_density": 2.1 * SPACING,
+                                               "gradient": 2.1 * SPACING,
+                                               "laplacian": 3.1 * SPACING})
+    assert walls >= 1 and walls + dummies + 1 > 3.1
+
+
+@pytest.mark.parametrize("name", registered("collision"))
+def test_collision_keeps_separated_pairs_and_never_brings_pairs_closer(name):
+    points = np.array([[0.0, 0.0], [0.3 * SPACING, 0.0], [5 * SPACING, 0.0], [6 * SPACING, 0.0]])
+    velocity = np.array([[1.0, 0.0], [-1.0, 0.0], [1.0, 0.0], [-1.0, 0.0]])
+    kind = np.full(4, FLUID, dtype=np.int8)
+    neighbors = find_neighbors(points, 2.1 * SPACING)
+    before = velocity.copy()
+    component("collision", name).apply(points, velocity, kind, neighbors, 1e-4, SPACING)
+    assert np.array_equal(velocity[2:], before[2:])  # l0 apart: untouched
+    approach_before = before[0, 0] - before[1, 0]
+    approach_after = velocity[0, 0] - velocity[1, 0]
+    assert approach_after <= approach_before
+    assert np.allclose(velocity[:2].sum(axis=0), before[:2].sum(axis=0))  # momentum kept
+
+
+@pytest.mark.parametrize("name", registered("linear_solver"))
+def test_linear_solver_solves_a_poisson_system(name):
+    n = 30
+    lap1d = sp.diags([-1.0, 2.0, -1.0], [-1, 0, 1], shape=(n, n))
+    matrix = sp.kronsum(lap1d, lap1d).tocsr()
+    truth = np.random.default_rng(3).normal(size=n * n)
+    rhs = matrix @ truth
+    solver = REGISTRY.create("linear_solver", {"type": name, **(
+        {"tolerance": 1e-12} if "tolerance" in REGISTRY.get("linear_solver", name).params else {})})
+    x, info = solver.solve(matrix, rhs, np.zeros(n * n))
+    assert np.linalg.norm(x - truth) / np.linalg.norm(truth) < 1e-8
+    assert info.residual < 1e-10 and info.iterations >= 1
+
+
+@pytest.mark.parametrize("name", registered("motion"))
+@settings(max_examples=20, deadline=None)
+@given(t=st.floats(0.0, 10.0))
+def test_motion_is_rigid_starts_in_place_and_velocity_is_the_rate(name, t):
+    motion = component("motion", name)
+    points = lattice(4, SPACING)
+    at_start, _ = motion.rigid_transform(0.0, points)
+    assert np.allclose(at_start, points, atol=1e-12)
+    moved, velocity = motion.rigid_transform(t, points)
+    distances = np.linalg.norm(points[:, None] - points[None], axis=-1)
+    assert np.allclose(np.linalg.norm(moved[:, None] - moved[None], axis=-1), distances)
+    h = 1e-6
+    ahead, _ = motion.rigid_transform(t + h, points)
+    behind, _ = motion.rigid_transform(max(t - h, 0.0), points)
+    rate = (ahead - behind) / (t + h - max(t - h, 0.0))
+    assert np.allclose(velocity, rate, atol=1e-5 * (1 + np.abs(velocity).max()))
+
+
+def test_reference_lattice_constants_are_those_of_the_paper_setup():
+    kernel = component("kernel", "nonsingular")
+    n0 = reference_number_density(kernel, 2, SPACING, 2.1 * SPACING)
+    # 4 neighbours at l0, 4 at sqrt(2) l0, 4 at 2 l0 (eq. 3)
+    w = kernel(np.array([1.0, np.sqrt(2.0), 2.0]) * SPACING, 2.1 * SPACING)
+    assert np.isclose(n0, 4 * w.sum())
+    lam = laplacian_lambda(kernel, 2, SPACING, 2.1 * SPACING)
+    assert np.isclose(lam, 4 * (w * np.array([1.0, 2.0, 4.0]) * SPACING**2).sum() / n0)

@@ -1,0 +1,93 @@
+"""Operator consistency on particle sets drawn by hypothesis.
+
+Lattices have a random spacing and each particle is moved by up to ``perturbation`` l0. MPS
+operators are exact for linear (gradient, divergence) and quadratic (Laplacian) fields on a
+regular lattice, and lose that exactness at first order in the perturbation. The tolerances below
+say so: a round-off floor on the lattice, plus a term linear in the perturbation scaled by the
+field's size at the particle. The slopes bound every kernel shipped here with a margin of about
+two: measured worst cases over 40 random lattices (scan in docs/theory.md) were 4.6-8.7 (gradient)
+and 1.5 (Laplacian) for the built-in kernels, up to 16.8 and 6.3 for the plugin's quintic spline,
+whose small tail amplifies the disorder.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from particleflow.core.lattice import laplacian_lambda, reference_number_density
+
+from conftest import component, find_neighbors, interior, lattice, registered
+
+FLOOR = 1e-9
+GRADIENT_SLOPE = 30.0
+LAPLACIAN_SLOPE = 12.0
+
+geometry = dict(spacing=st.floats(1e-3, 0.1), perturbation=st.one_of(st.just(0.0),
+                                                                   st.floats(0.0, 0.1)),
+                seed=st.integers(0, 2**16))
+
+
+@pytest.mark.parametrize("kernel_name", registered("kernel"))
+@pytest.mark.parametrize("gradient_name", registered("gradient"))
+@settings(max_examples=25, deadline=None)
+@given(slope=st.tuples(st.floats(-10, 10), st.floats(-10, 10)).filter(
+    lambda a: np.hypot(*a) > 1e-3), offset=st.floats(-10, 10), **geometry)
+def test_gradient_of_a_linear_field(kernel_name, gradient_name, slope, offset, spacing,
+                                    perturbation, seed):
+    kernel = component("kernel", kernel_name)
+    points = lattice(11, spacing, perturbation, seed)
+    re = 2.1 * spacing
+    neighbors = find_neighbors(points, re)
+    n0 = reference_number_density(kernel, 2, spacing, re)
+    inside = interior(points, spacing, re)
+    a = np.array(slope)
+    field = points @ a + offset * spacing * np.hypot(*a)
+    out = component("gradient", gradient_name).apply(points, field, neighbors, inside,
+                                                     np.ones(len(points), bool), re, n0, kernel)
+    error = np.linalg.norm(out[inside] - a, axis=1)
+    scale = np.linalg.norm(a) + np.abs(field[inside]) / spacing
+    assert np.all(error <= (FLOOR + GRADIENT_SLOPE * perturbation) * scale + 1e-12)
+
+
+@pytest.mark.parametrize("kernel_name", registered("kernel"))
+@pytest.mark.parametrize("laplacian_name", registered("laplacian"))
+@settings(max_examples=25, deadline=None)
+@given(coefficients=st.tuples(st.floats(-5, 5), st.floats(-5, 5), st.floats(-5, 5)),
+       ratio=st.sampled_from([2.1, 3.1, 4.0]), **geometry)
+def test_laplacian_of_a_quadratic_field(kernel_name, laplacian_name, coefficients, ratio,
+                                        spacing, perturbation, seed):
+    kernel = component("kernel", kernel_name)
+    points = lattice(13, spacing, perturbation, seed)
+    re = ratio * spacing
+    neighbors = find_neighbors(points, re)
+    n0 = reference_number_density(kernel, 2, spacing, re)
+    lam = laplacian_lambda(kernel, 2, spacing, re)
+    inside = interior(points, spacing, re)
+    a, b, c = coefficients
+    centre = points.mean(axis=0)
+    x, y = (points - centre).T
+    field = a * x**2 + b * y**2 + c * x * y
+    exact = 2 * (a + b)
+    out = component("laplacian", laplacian_name).apply(points, field[:, None], neighbors, inside,
+                                                       np.ones(len(points), bool), re, n0, lam,
+                                                       kernel)[:, 0]
+    grad = np.hypot(2 * a * x + c * y, 2 * b * y + c * x)
+    scale = abs(exact) + np.abs(a) + np.abs(b) + np.abs(c) + grad[inside] / spacing
+    assert np.all(np.abs(out[inside] - exact) <= (FLOOR + LAPLACIAN_SLOPE * perturbation) * scale + 1e-12)
+
+
+@settings(max_examples=25, deadline=None)
+@given(pressures=st.lists(st.floats(-1e5, 1e5), min_size=100, max_size=100), **geometry)
+def test_momentum_conserving_gradient_sums_to_zero(pressures, spacing, perturbation, seed):
+    kernel = component("kernel", "nonsingular")
+    points = lattice(10, spacing, perturbation, seed)
+    re = 2.1 * spacing
+    neighbors = find_neighbors(points, re)
+    everyone = np.ones(len(points), bool)
+    field = np.array(pressures)
+    out = component("gradient", "momentum-conserving").apply(points, field, neighbors, everyone,
+                                                             everyone, re, 1.0, kernel)
+    magnitude = np.abs(out).sum() + 1e-300
+    assert np.all(np.abs(out.sum(axis=0)) <= 1e-12 * magnitude)

@@ -1,0 +1,95 @@
+"""Whole runs checked against numbers: still water (rho g h) and a dam break."""
+
+from __future__ import annotations
+
+import meshio
+import numpy as np
+import pytest
+
+from particleflow.core.state import FLUID
+from particleflow.io.case_file import case_from_text, load_case
+from particleflow.io.runner import read_probes, run_case
+
+from cases import EXAMPLES, TINY_DAM_BREAK
+
+
+def _inside_tank(sim, width, height, spacing):
+    fluid = sim.state.position[sim.state.kind == FLUID]
+    return (np.all(fluid[:, 0] > 0) and np.all(fluid[:, 0] < width) and np.all(fluid[:, 1] > 0)
+            and np.all(fluid[:, 1] < height + 10 * spacing))
+
+
+@pytest.fixture(scope="module")
+def still_water(tmp_path_factory):
+    case = load_case(EXAMPLES / "hydrostatic.toml", ["output.snapshots=false",
+                                                     "output.progress_every=0"])
+    return case, run_case(case, tmp_path_factory.mktemp("still"), progress=False)
+
+
+def test_still_water_bottom_pressure_is_hydrostatic(still_water):
+    case, result = still_water
+    probes = read_probes(result.folder)
+    depth = case.values["geometry"]["tank"]["fill_depth"]
+    expected = case.values["fluid"]["density"] * 9.81 * depth
+    settled = probes["time"] >= 0.5
+    mean = probes["bottom"][settled].mean()
+    assert abs(mean - expected) <= 0.05 * expected
+
+
+def test_still_water_stays_in_the_tank_and_flat(still_water):
+    case, result = still_water
+    sim, tank = result.simulation, case.values["geometry"]["tank"]
+    spacing = case.spacing
+    assert _inside_tank(sim, tank["width"], tank["height"], spacing)
+    fluid = sim.state.position[sim.state.kind == FLUID]
+    top_row = tank["fill_depth"] - 0.5 * spacing
+    # the surface: the highest particle of each column, over every column of the tank
+    columns = np.floor(fluid[:, 0] / spacing).astype(int)
+    tops = np.array([fluid[columns == c, 1].max() for c in np.unique(columns)])
+    assert np.all(np.abs(tops - top_row) <= 2 * spacing)
+    assert int((sim.state.kind == FLUID).sum()) == fluid.shape[0]
+
+
+@pytest.fixture(scope="module")
+def dam_break(tmp_path_factory):
+    case = case_from_text(TINY_DAM_BREAK)
+    return case, run_case(case, tmp_path_factory.mktemp("dam"), progress=False)
+
+
+def test_dam_break_front_advances_monotonically(dam_break):
+    case, result = dam_break
+    front = read_probes(result.folder)["front"]
+    spacing = case.spacing
+    # the leading particle jitters by far less than a spacing; the front never goes back
+    assert np.all(front >= np.maximum.accumulate(front) - 0.1 * spacing)
+    assert front[-1] > front[0] + 5 * spacing
+
+
+def test_dam_break_keeps_every_particle_in_the_tank(dam_break):
+    case, result = dam_break
+    tank = case.values["geometry"]["tank"]
+    assert _inside_tank(result.simulation, tank["width"], tank["height"], case.spacing)
+    assert np.isfinite(result.simulation.state.position).all()
+
+
+def test_dam_break_run_folder(dam_break):
+    import json
+
+    case, result = dam_break
+    folder = result.folder
+    manifest = json.loads((folder / "manifest.json").read_text())
+    assert manifest["status"] == "finished"
+    assert manifest["components"]["kernel"]["type"] == "nonsingular"
+    assert manifest["components"]["source"]["gamma"] == 0.01
+    assert "numba" in manifest["versions"] and manifest["case_text"] == case.text
+    series = sorted((folder / "snapshots").glob("*.vtu"))
+    assert len(series) == 6  # t = 0, 0.05, ..., 0.25
+    mesh = meshio.read(series[-1])
+    assert mesh.points.shape[0] == result.simulation.state.count
+    for name in ("velocity", "pressure", "number_density", "kind", "surface"):
+        assert name in mesh.point_data
+    assert np.allclose(mesh.points[:, :2], result.simulation.state.position)
+    pvd = (folder / "snapshots.pvd").read_text()
+    assert pvd.count("<DataSet") == len(series)
+    probes = read_probes(folder)
+    assert probes["step"].size == result.steps + 1 and {"front", "corner"} <= set(probes)
