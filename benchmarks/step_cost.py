@@ -86,6 +86,9 @@ def main(argv=None) -> int:
     print(f"{'(PPE other)':<22}{other:>10.2f}")
     total = statistics.median(r["total"] for r in rows) * 1e3
     print(f"{'total':<22}{total:>10.2f}")
+    mean = statistics.fmean(r["total"] for r in rows) * 1e3
+    print(f"{'total (mean)':<22}{mean:>10.2f}   (the mean counts the steps that rebuild the AMG "
+          f"hierarchy)")
     print(f"PPE iterations: median {statistics.median(iterations):.0f}, "
           f"max {max(iterations)}; pressure stage median "
           f"{statistics.median(pressure_total) * 1e3:.2f} ms")

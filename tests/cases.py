@@ -10,7 +10,7 @@ name = "tiny_dam_break"
 spacing = 0.0146
 [time]
 dt = 5.0e-4
-end = 0.25
+end = 0.5
 [geometry.tank]
 width = 0.584
 height = 0.438

@@ -20,26 +20,33 @@ def system():
         sim.step()
     for name in ("move_walls", "explicit", "neighbors", "collision", "density", "surface"):
         sim.pipeline.stage(name)(sim)
-    unknown = sim.carries & ~sim.state.surface
-    rows, matrix = stages._assemble(sim, unknown)
-    inputs_rhs = np.random.default_rng(0).normal(size=rows.size) * 1e4
-    return sim, matrix, inputs_rhs
+    full, anchored = stages._assemble(sim, sim.state.surface)
+    assert not stages._floating(full, anchored).any()
+    free = ~sim.state.surface[sim.pressure_particles]
+    assert free.sum() < free.size  # the case has a free surface
+    matrix = full[free][:, free]  # the Dirichlet rows removed
+    rhs = np.random.default_rng(0).normal(size=matrix.shape[0]) * 1e4
+    return sim, full, matrix, rhs
 
 
-def test_ppe_matrix_is_symmetric(system):
-    _, matrix, _ = system
-    assert abs(matrix - matrix.T).max() <= 1e-12 * abs(matrix).max()
-    assert matrix.has_sorted_indices
+def test_ppe_matrix_is_symmetric_with_uncoupled_dirichlet_rows(system):
+    sim, full, _, _ = system
+    assert abs(full - full.T).max() <= 1e-12 * abs(full).max()
+    assert full.has_sorted_indices
+    surface_rows = np.flatnonzero(sim.state.surface[sim.pressure_particles])
+    block = full[surface_rows].toarray()
+    assert np.count_nonzero(block) == surface_rows.size  # only their diagonal
+    assert np.all(block[np.arange(surface_rows.size), surface_rows] > 0)
 
 
 def test_ppe_matrix_without_dirichlet_rows_is_positive_definite(system):
-    _, matrix, _ = system
+    _, _, matrix, _ = system
     dense = matrix.toarray()
     assert np.linalg.eigvalsh(dense).min() > 0.0
 
 
 def test_solvers_agree_on_the_same_system(system):
-    _, matrix, rhs = system
+    _, _, matrix, rhs = system
     solutions = {}
     for name in registered("linear_solver"):
         params = REGISTRY.get("linear_solver", name).params
@@ -54,7 +61,8 @@ def test_solvers_agree_on_the_same_system(system):
 def test_a_drop_the_surface_test_missed_gets_zero_pressure():
     import scipy.sparse as sp
 
-    # two unknown groups: one touching a Dirichlet particle (row sum > 0), one floating
+    # rows 0-1 couple to a Dirichlet particle through row 0; rows 2-3 float free
     matrix = sp.csr_matrix(np.array([[2.0, -1.0, 0, 0], [-1.0, 1.0, 0, 0],
                                      [0, 0, 1.0, -1.0], [0, 0, -1.0, 1.0]]))
-    assert stages._floating(matrix).tolist() == [False, False, True, True]
+    anchored = np.array([True, False, False, False])
+    assert stages._floating(matrix, anchored).tolist() == [False, False, True, True]

@@ -43,9 +43,10 @@ def test_still_water_stays_in_the_tank_and_flat(still_water):
     assert _inside_tank(sim, tank["width"], tank["height"], spacing)
     fluid = sim.state.position[sim.state.kind == FLUID]
     top_row = tank["fill_depth"] - 0.5 * spacing
-    # the surface: the highest particle of each column, over every column of the tank
-    columns = np.floor(fluid[:, 0] / spacing).astype(int)
-    tops = np.array([fluid[columns == c, 1].max() for c in np.unique(columns)])
+    # the surface height at x: the highest particle within one spacing of x (windows overlap, so
+    # a particle drifting sideways never leaves a gap), at every lattice column of the tank
+    columns = (np.arange(round(tank["width"] / spacing)) + 0.5) * spacing
+    tops = np.array([fluid[np.abs(fluid[:, 0] - x) < spacing, 1].max() for x in columns])
     assert np.all(np.abs(tops - top_row) <= 2 * spacing)
     assert int((sim.state.kind == FLUID).sum()) == fluid.shape[0]
 
@@ -59,13 +60,16 @@ def dam_break(tmp_path_factory):
 def test_dam_break_front_advances_monotonically(dam_break):
     case, result = dam_break
     front = read_probes(result.folder)["front"]
-    spacing = case.spacing
-    # the leading particle jitters by far less than a spacing; the front never goes back
-    assert np.all(front >= np.maximum.accumulate(front) - 0.1 * spacing)
-    assert front[-1] > front[0] + 5 * spacing
+    spacing, width = case.spacing, case.values["geometry"]["tank"]["width"]
+    # until the surge reaches the far wall; its leading particle jitters by far less than l0
+    arrived = np.flatnonzero(front > width - spacing)
+    assert arrived.size, "the surge never reached the far wall"
+    surge = front[: arrived[0]]
+    assert np.all(surge >= np.maximum.accumulate(surge) - 0.1 * spacing)
+    assert surge[-1] > surge[0] + 20 * spacing
 
 
-def test_dam_break_keeps_every_particle_in_the_tank(dam_break):
+def test_dam_break_keeps_every_particle_in_the_tank_through_the_impact(dam_break):
     case, result = dam_break
     tank = case.values["geometry"]["tank"]
     assert _inside_tank(result.simulation, tank["width"], tank["height"], case.spacing)
@@ -83,7 +87,7 @@ def test_dam_break_run_folder(dam_break):
     assert manifest["components"]["source"]["gamma"] == 0.01
     assert "numba" in manifest["versions"] and manifest["case_text"] == case.text
     series = sorted((folder / "snapshots").glob("*.vtu"))
-    assert len(series) == 6  # t = 0, 0.05, ..., 0.25
+    assert len(series) == 11  # t = 0, 0.05, ..., 0.5
     mesh = meshio.read(series[-1])
     assert mesh.points.shape[0] == result.simulation.state.count
     for name in ("velocity", "pressure", "number_density", "kind", "surface"):

@@ -64,11 +64,14 @@ class Laplacian(Component):
         """Laplacian of ``field`` (shape (N, C)) at the ``target`` particles, over ``include``."""
 
     @abstractmethod
-    def matrix(self, position, neighbors, unknown, carries, re, n0, lam, kernel):
-        """The matrix A = -lap restricted to the unknowns, as CSR arrays (indptr, indices, data).
+    def matrix(self, position, neighbors, unknown, dirichlet, re, n0, lam, kernel):
+        """The matrix A = -lap over the pressure-carrying particles, as CSR arrays.
 
-        ``unknown[i]`` is the row of particle i (or -1 where P_i is not solved for); neighbours in
-        ``carries`` that are not unknowns have P = 0 (Dirichlet). A must be symmetric.
+        ``unknown[i]`` is the row of particle i (-1 for particles that carry no pressure); rows
+        of ``dirichlet`` particles (P = 0) are a positive multiple of the identity, uncoupled
+        from the rest, so the system keeps its size and order as the surface changes. Returns
+        ``(indptr, indices, data, anchored)``: ``anchored[r]`` says that row r is Dirichlet or
+        couples to a Dirichlet particle. A must be symmetric, with sorted column indices.
         """
 
 

@@ -55,6 +55,10 @@ class Simulation:
         self.fluid = kind == FLUID
         self.carries = np.asarray(self.boundary.carries_pressure(kind), dtype=np.bool_)
         self.all_particles = np.ones(kind.size, dtype=np.bool_)
+        # the PPE has one row per pressure-carrying particle, in particle order, every step
+        self.pressure_particles = np.flatnonzero(self.carries)
+        self.pressure_row = np.full(kind.size, -1, dtype=np.int64)
+        self.pressure_row[self.pressure_particles] = np.arange(self.pressure_particles.size)
 
     def read_probes(self) -> list[float]:
         self.probe_values = [probe.read(self) for probe in self.probes]

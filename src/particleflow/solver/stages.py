@@ -18,9 +18,9 @@ from __future__ import annotations
 
 import time
 
+import numba as nb
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components
 
 from ..core.errors import SimulationError
 from ..core.interfaces import SourceInputs, SurfaceInputs
@@ -72,52 +72,71 @@ def surface(sim) -> None:
     state.surface = np.asarray(sim.free_surface.detect(inputs), dtype=np.bool_)
 
 
-def _assemble(sim, unknown_mask):
-    state, s = sim.state, sim.settings
-    unknown = np.full(state.count, -1, dtype=np.int64)
-    rows = np.flatnonzero(unknown_mask)
-    unknown[rows] = np.arange(rows.size)
-    indptr, indices, data = sim.laplacian.matrix(state.position, sim.neighbors, unknown,
-                                                 sim.carries, s.radii["laplacian"],
-                                                 sim.n0["laplacian"], sim.lam, sim.kernel)
-    matrix = sp.csr_matrix((data, indices, indptr), shape=(rows.size, rows.size))
-    return rows, matrix
+def _assemble(sim, dirichlet):
+    """The PPE matrix over every pressure-carrying particle; Dirichlet rows are identity rows."""
+    s = sim.settings
+    indptr, indices, data, anchored = sim.laplacian.matrix(
+        sim.state.position, sim.neighbors, sim.pressure_row, dirichlet, s.radii["laplacian"],
+        sim.n0["laplacian"], sim.lam, sim.kernel)
+    size = sim.pressure_particles.size
+    return sp.csr_matrix((data, indices, indptr), shape=(size, size)), anchored
 
 
-def _floating(matrix) -> np.ndarray:
-    """Rows in connected groups that touch no Dirichlet particle (their PPE is singular)."""
-    anchored = np.asarray(matrix.sum(axis=1)).ravel() > 1e-12 * matrix.diagonal()
-    count, label = connected_components(matrix, directed=False)
-    if count == 1:
-        return np.zeros(matrix.shape[0], dtype=bool) if anchored.any() else np.ones_like(anchored)
-    has_anchor = np.zeros(count, dtype=bool)
-    has_anchor[label[anchored]] = True
-    return ~has_anchor[label]
+@nb.njit(cache=True)
+def _unreached(indptr, indices, anchored):
+    """Rows no path of matrix couplings links to an anchored row (breadth-first search)."""
+    n = anchored.size
+    reached = anchored.copy()
+    queue = np.flatnonzero(anchored)
+    stack = np.empty(n, dtype=np.int64)
+    top = 0
+    for r in queue:
+        stack[top] = r
+        top += 1
+    while top > 0:
+        top -= 1
+        r = stack[top]
+        for k in range(indptr[r], indptr[r + 1]):
+            c = indices[k]
+            if not reached[c]:
+                reached[c] = True
+                stack[top] = c
+                top += 1
+    return ~reached
+
+
+def _floating(matrix, anchored) -> np.ndarray:
+    """Rows in groups that touch no Dirichlet particle: their PPE alone would be singular."""
+    return _unreached(matrix.indptr, matrix.indices, anchored)
 
 
 def pressure(sim) -> None:
     state, s = sim.state, sim.settings
     start = time.perf_counter()
-    unknown_mask = sim.carries & ~state.surface
-    rows, matrix = _assemble(sim, unknown_mask)
-    floating = _floating(matrix)
+    rows = sim.pressure_particles
+    dirichlet = state.surface.copy()
+    matrix, anchored = _assemble(sim, dirichlet)
+    floating = _floating(matrix, anchored)
     if floating.any():
-        # isolated drops no surface test caught: give them P = 0 like the surface
-        unknown_mask[rows[floating]] = False
-        rows, matrix = _assemble(sim, unknown_mask)
+        # isolated drops that no surface test caught: P = 0, like the surface
+        dirichlet[rows[floating]] = True
+        matrix, anchored = _assemble(sim, dirichlet)
+    free = ~dirichlet[rows]
     inputs = SourceInputs(
         s.density, s.dt, state.number_density, sim.n0["number_density"],
-        lambda: sim.divergence.apply(state.position, state.velocity, sim.neighbors, unknown_mask,
-                                     s.radii["gradient"], sim.n0["gradient"], sim.kernel))
-    rhs = -np.asarray(sim.source.rhs(inputs))[rows]
+        lambda: sim.divergence.apply(state.position, state.velocity, sim.neighbors,
+                                     sim.carries & ~dirichlet, s.radii["gradient"],
+                                     sim.n0["gradient"], sim.kernel))
+    rhs = np.where(free, -np.asarray(sim.source.rhs(inputs))[rows], 0.0)
     sim.timings["ppe_assembly"] = time.perf_counter() - start
     result = np.zeros(state.count)
-    if rows.size:
-        solution, info = sim.linear_solver.solve(matrix, rhs, state.pressure[rows])
+    if free.any():
+        solution, info = sim.linear_solver.solve(matrix, rhs, np.where(free, state.pressure[rows],
+                                                                       0.0))
         sim.solve_info = info
         sim.timings["preconditioner"] = info.setup_seconds
         sim.timings["solve"] = info.solve_seconds
-        result[rows] = solution
+        result[rows] = np.where(free, solution, 0.0)
     if s.clamp_negative_pressure:
         np.maximum(result, 0.0, out=result)
     state.pressure = result

@@ -36,11 +36,15 @@ def laplacian_loop(position, field, indptr, indices, target, include, re, coef, 
 
 
 @nb.njit(cache=True, parallel=True)
-def laplacian_matrix_loop(position, indptr, indices, rows, unknown, carries, re, coef, w):
-    """CSR of A = -lap over the unknowns: A_ii = coef sum_j w_ij, A_ij = -coef w_ij.
+def laplacian_matrix_loop(position, indptr, indices, rows, unknown, dirichlet, re, coef, identity,
+                          w):
+    """CSR of A = -lap over the pressure-carrying particles, in particle order.
 
-    ``rows[r]`` is the particle of row r (ascending), ``unknown[i]`` its row or -1. Neighbours
-    that carry pressure but are not unknowns (free surface) add to the diagonal only (P_j = 0).
+    ``rows[r]`` is the particle of row r (ascending), ``unknown[i]`` its row or -1 for particles
+    that carry no pressure. A free row gets A_ii = coef sum_j w_ij over every pressure-carrying
+    neighbour and A_ij = -coef w_ij for the free ones; a Dirichlet neighbour (P_j = 0) adds to the
+    diagonal only. A Dirichlet row is ``identity`` on the diagonal (2D/lambda: the size of a full
+    row's diagonal), so the system keeps its size and order from step to step and stays symmetric.
     """
     dim = position.shape[1]
     re2 = re * re
@@ -49,29 +53,36 @@ def laplacian_matrix_loop(position, indptr, indices, rows, unknown, carries, re,
     for r in nb.prange(nrows):
         i = rows[r]
         count = 1
-        for k in range(indptr[i], indptr[i + 1]):
-            j = indices[k]
-            if unknown[j] < 0:
-                continue
-            r2 = 0.0
-            for d in range(dim):
-                delta = position[j, d] - position[i, d]
-                r2 += delta * delta
-            if r2 < re2:
-                count += 1
+        if not dirichlet[i]:
+            for k in range(indptr[i], indptr[i + 1]):
+                j = indices[k]
+                if unknown[j] < 0 or dirichlet[j]:
+                    continue
+                r2 = 0.0
+                for d in range(dim):
+                    delta = position[j, d] - position[i, d]
+                    r2 += delta * delta
+                if r2 < re2:
+                    count += 1
         size[r + 1] = count
     for r in range(nrows):
         size[r + 1] += size[r]
     cols = np.empty(size[nrows], dtype=np.int64)
     data = np.empty(size[nrows])
+    anchored = np.zeros(nrows, dtype=np.bool_)
     for r in nb.prange(nrows):
         i = rows[r]
         slot = size[r]
+        if dirichlet[i]:
+            cols[slot] = r
+            data[slot] = identity
+            anchored[r] = True
+            continue
         diagonal_slot = -1
         diagonal = 0.0
         for k in range(indptr[i], indptr[i + 1]):
             j = indices[k]
-            if not carries[j]:
+            if unknown[j] < 0:
                 continue
             r2 = 0.0
             for d in range(dim):
@@ -81,7 +92,9 @@ def laplacian_matrix_loop(position, indptr, indices, rows, unknown, carries, re,
                 continue
             a = coef * w(np.sqrt(r2), re)
             diagonal += a
-            if unknown[j] < 0:
+            if dirichlet[j]:
+                if a > 0.0:
+                    anchored[r] = True
                 continue
             if diagonal_slot < 0 and j > i:
                 diagonal_slot = slot
@@ -93,7 +106,7 @@ def laplacian_matrix_loop(position, indptr, indices, rows, unknown, carries, re,
             diagonal_slot = slot
         cols[diagonal_slot] = r
         data[diagonal_slot] = diagonal
-    return size, cols, data
+    return size, cols, data, anchored
 
 
 class KoshizukaLaplacian(Laplacian):
@@ -108,8 +121,9 @@ class KoshizukaLaplacian(Laplacian):
                        re, 2.0 * dim / (n0 * lam), kernel.weight, out)
         return out.reshape(field.shape)
 
-    def matrix(self, position, neighbors, unknown, carries, re, n0, lam, kernel):
+    def matrix(self, position, neighbors, unknown, dirichlet, re, n0, lam, kernel):
         dim = position.shape[1]
         rows = np.flatnonzero(unknown >= 0)
         return laplacian_matrix_loop(position, neighbors.indptr, neighbors.indices, rows,
-                                     unknown, carries, re, 2.0 * dim / (n0 * lam), kernel.weight)
+                                     unknown, dirichlet, re, 2.0 * dim / (n0 * lam),
+                                     2.0 * dim / lam, kernel.weight)

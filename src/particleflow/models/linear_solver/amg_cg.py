@@ -11,25 +11,54 @@ from ...core.params import Param
 
 class AmgCG(LinearSolver):
     """Conjugate gradients with one smoothed-aggregation V-cycle as the preconditioner,
-    warm-started from the last pressure. The hierarchy is rebuilt every step (the matrix changes
-    size and order as particles move)."""
+    warm-started from the last pressure.
+
+    The PPE keeps its size and order from step to step (Dirichlet rows stay in place), so a
+    hierarchy built at one step still preconditions the next ones well: with ``reuse_steps`` = K
+    it is rebuilt every K steps, and sooner when the iteration count grows past
+    ``regrow_ratio`` times the count right after the last rebuild. Any SPD preconditioner leaves
+    the solution (to ``tolerance``) unchanged; only the iteration count moves.
+    """
 
     name = "amg-cg"
     reference = "Vanek, Mandel & Brezina 1996 (smoothed aggregation); pyamg (Bell, Olson, Schroder)"
     params = {
         "tolerance": Param(1e-8, "relative residual ||b - Ax|| / ||b||", low=0.0, low_open=True),
         "max_iterations": Param(500, "CG iteration limit", kind=int, low=1),
+        "reuse_steps": Param(10, "rebuild the hierarchy every this many solves", kind=int, low=1),
+        "regrow_ratio": Param(1.5, "rebuild early when iterations exceed this times the fresh "
+                                   "count", low=1.0),
     }
+
+    def setup(self):
+        self._hierarchy = None
+        self._age = 0
+        self._fresh_iterations = 0
+
+    def _needs_rebuild(self, matrix) -> bool:
+        h = self._hierarchy
+        return (h is None or h.levels[0].A.shape != matrix.shape or self._age >= self.reuse_steps)
 
     def solve(self, matrix, rhs, x0):
         start = time.perf_counter()
-        hierarchy = pyamg.smoothed_aggregation_solver(matrix, symmetry="symmetric",
-                                                      max_coarse=50)
+        rebuilt = self._needs_rebuild(matrix)
+        if rebuilt:
+            self._hierarchy = pyamg.smoothed_aggregation_solver(matrix, symmetry="symmetric",
+                                                                max_coarse=50)
+            self._age = 0
         setup = time.perf_counter() - start
         residuals = []
-        x = hierarchy.solve(rhs, x0=x0, tol=self.tolerance, maxiter=self.max_iterations,
-                            accel="cg", residuals=residuals)
+        x, _ = pyamg.krylov.cg(matrix, rhs, x0=x0, tol=self.tolerance,
+                               maxiter=self.max_iterations,
+                               M=self._hierarchy.aspreconditioner(cycle="V"),
+                               residuals=residuals)
         solve = time.perf_counter() - start - setup
+        iterations = max(len(residuals) - 1, 0)
+        self._age += 1
+        if rebuilt:
+            self._fresh_iterations = max(iterations, 1)
+        elif iterations > self.regrow_ratio * self._fresh_iterations:
+            self._age = self.reuse_steps  # the next solve rebuilds
         norm_b = np.linalg.norm(rhs) or 1.0
         residual = float(np.linalg.norm(rhs - matrix @ x) / norm_b)
-        return x, SolveInfo(max(len(residuals) - 1, 0), residual, setup, solve)
+        return x, SolveInfo(iterations, residual, setup, solve)
