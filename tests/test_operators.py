@@ -5,7 +5,7 @@ operators are exact for linear (gradient, divergence) and quadratic (Laplacian) 
 regular lattice, and lose that exactness at first order in the perturbation. The tolerances below
 say so: a round-off floor on the lattice, plus a term linear in the perturbation scaled by the
 field's size at the particle. The slopes bound every kernel shipped here with a margin of about
-two: measured worst cases over 40 random lattices (scan in docs/theory.md) were 4.6-8.7 (gradient)
+two: measured worst cases over 40 random lattices (`python tools/operator_error_scan.py`) were 4.6-8.7 (gradient)
 and 1.5 (Laplacian) for the built-in kernels, up to 16.8 and 6.3 for the plugin's quintic spline,
 whose small tail amplifies the disorder.
 """

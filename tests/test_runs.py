@@ -14,9 +14,12 @@ from cases import EXAMPLES, TINY_DAM_BREAK
 
 
 def _inside_tank(sim, width, height, spacing):
+    """No fluid particle has passed the centre line of a wall layer (half a spacing beyond the
+    wall surface: a compressed particle may touch the surface, not cross the wall)."""
     fluid = sim.state.position[sim.state.kind == FLUID]
-    return (np.all(fluid[:, 0] > 0) and np.all(fluid[:, 0] < width) and np.all(fluid[:, 1] > 0)
-            and np.all(fluid[:, 1] < height + 10 * spacing))
+    half = 0.5 * spacing
+    return (np.all(fluid[:, 0] > -half) and np.all(fluid[:, 0] < width + half)
+            and np.all(fluid[:, 1] > -half) and np.all(fluid[:, 1] < height + 10 * spacing))
 
 
 @pytest.fixture(scope="module")
@@ -97,3 +100,12 @@ def test_dam_break_run_folder(dam_break):
     assert pvd.count("<DataSet") == len(series)
     probes = read_probes(folder)
     assert probes["step"].size == result.steps + 1 and {"front", "corner"} <= set(probes)
+
+
+def test_two_runs_of_one_case_are_identical_to_the_last_bit(tmp_path):
+    series = []
+    for k in range(2):
+        case = case_from_text(TINY_DAM_BREAK, ["time.end=0.05", "output.snapshots=false"])
+        series.append(read_probes(run_case(case, tmp_path / str(k), progress=False).folder))
+    for name in series[0]:
+        assert np.array_equal(series[0][name], series[1][name], equal_nan=True), name

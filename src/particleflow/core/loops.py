@@ -10,6 +10,16 @@ import numba as nb
 import numpy as np
 
 
+@nb.njit(cache=True, inline="always")
+def squared_distance(position, i, j):
+    """|r_j - r_i|^2 in any dimension."""
+    total = 0.0
+    for d in range(position.shape[1]):
+        delta = position[j, d] - position[i, d]
+        total += delta * delta
+    return total
+
+
 @nb.njit(cache=True, parallel=True)
 def number_density_loop(position, indptr, indices, re, w, out):
     """n_i = sum_{j != i, r_ij < re} w(r_ij, re) over all particles (Koshizuka & Oka 1996)."""
@@ -19,10 +29,7 @@ def number_density_loop(position, indptr, indices, re, w, out):
         total = 0.0
         for k in range(indptr[i], indptr[i + 1]):
             j = indices[k]
-            r2 = 0.0
-            for d in range(dim):
-                delta = position[j, d] - position[i, d]
-                r2 += delta * delta
+            r2 = squared_distance(position, i, j)
             if r2 < re2:
                 total += w(np.sqrt(r2), re)
         out[i] = total

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
+from .loops import squared_distance
+
 
 @dataclass
 class Neighbors:
@@ -86,10 +88,7 @@ def _scan(i, position, r2, radius, low, counts, start, order, indices, head, wri
             j = order[s]
             if j == i:
                 continue
-            dist2 = 0.0
-            for d in range(dim):
-                delta = position[j, d] - position[i, d]
-                dist2 += delta * delta
+            dist2 = squared_distance(position, i, j)
             if dist2 < r2:
                 if write:
                     # insertion keeps each list sorted by particle index

@@ -6,6 +6,7 @@ import numpy as np
 from ...core.interfaces import Collision
 from ...core.params import Param
 from ...core.state import FLUID
+from ...core.loops import squared_distance
 
 
 @nb.njit(cache=True, parallel=True)
@@ -20,10 +21,7 @@ def collision_loop(position, velocity, kind, indptr, indices, distance, wall_dis
             continue
         for k in range(indptr[i], indptr[i + 1]):
             j = indices[k]
-            r2 = 0.0
-            for d in range(dim):
-                delta = position[j, d] - position[i, d]
-                r2 += delta * delta
+            r2 = squared_distance(position, i, j)
             limit2 = fluid2 if kind[j] == FLUID else wall2
             if r2 >= limit2 or r2 == 0.0:
                 continue

@@ -6,6 +6,7 @@ import numpy as np
 from ...core.interfaces import FreeSurface
 from ...core.params import Param
 from ...core.state import DUMMY
+from ...core.loops import squared_distance
 
 
 @nb.njit(cache=True, parallel=True)
@@ -19,10 +20,7 @@ def surface_vector_norm_loop(position, indptr, indices, re, scale, w, out):
             vector[i, d] = 0.0
         for k in range(indptr[i], indptr[i + 1]):
             j = indices[k]
-            r2 = 0.0
-            for d in range(dim):
-                delta = position[j, d] - position[i, d]
-                r2 += delta * delta
+            r2 = squared_distance(position, i, j)
             if r2 >= re2:
                 continue
             r = np.sqrt(r2)

@@ -4,6 +4,7 @@ import numba as nb
 import numpy as np
 
 from ...core.interfaces import Gradient
+from ...core.loops import squared_distance
 
 
 @nb.njit(cache=True, parallel=True)
@@ -21,10 +22,7 @@ def momentum_conserving_loop(position, pressure, indptr, indices, target, carrie
             j = indices[k]
             if not carries[j]:
                 continue
-            r2 = 0.0
-            for d in range(dim):
-                delta = position[j, d] - position[i, d]
-                r2 += delta * delta
+            r2 = squared_distance(position, i, j)
             if r2 >= re2:
                 continue
             c = (pressure[j] + pressure[i]) / r2 * w(np.sqrt(r2), re)

@@ -4,6 +4,7 @@ import numba as nb
 import numpy as np
 
 from ...core.interfaces import Laplacian
+from ...core.loops import squared_distance
 
 
 @nb.njit(cache=True, parallel=True)
@@ -21,10 +22,7 @@ def laplacian_loop(position, field, indptr, indices, target, include, re, coef, 
             j = indices[k]
             if not include[j]:
                 continue
-            r2 = 0.0
-            for d in range(dim):
-                delta = position[j, d] - position[i, d]
-                r2 += delta * delta
+            r2 = squared_distance(position, i, j)
             if r2 >= re2:
                 continue
             weight = w(np.sqrt(r2), re)
@@ -58,10 +56,7 @@ def laplacian_matrix_loop(position, indptr, indices, rows, unknown, dirichlet, r
                 j = indices[k]
                 if unknown[j] < 0 or dirichlet[j]:
                     continue
-                r2 = 0.0
-                for d in range(dim):
-                    delta = position[j, d] - position[i, d]
-                    r2 += delta * delta
+                r2 = squared_distance(position, i, j)
                 if r2 < re2:
                     count += 1
         size[r + 1] = count
@@ -84,10 +79,7 @@ def laplacian_matrix_loop(position, indptr, indices, rows, unknown, dirichlet, r
             j = indices[k]
             if unknown[j] < 0:
                 continue
-            r2 = 0.0
-            for d in range(dim):
-                delta = position[j, d] - position[i, d]
-                r2 += delta * delta
+            r2 = squared_distance(position, i, j)
             if r2 >= re2:
                 continue
             a = coef * w(np.sqrt(r2), re)

@@ -43,8 +43,12 @@ class AmgCG(LinearSolver):
         start = time.perf_counter()
         rebuilt = self._needs_rebuild(matrix)
         if rebuilt:
-            self._hierarchy = pyamg.smoothed_aggregation_solver(matrix, symmetry="symmetric",
-                                                                max_coarse=50)
+            # "local" weighting bounds the prolongation smoother's spectral radius by row sums;
+            # pyamg's default estimates it from a random start vector, which made two runs of
+            # the same case differ from the first step on
+            self._hierarchy = pyamg.smoothed_aggregation_solver(
+                matrix, symmetry="symmetric", max_coarse=50,
+                smooth=("jacobi", {"weighting": "local"}))
             self._age = 0
         setup = time.perf_counter() - start
         residuals = []
