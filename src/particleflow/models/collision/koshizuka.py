@@ -52,7 +52,9 @@ class KoshizukaCollision(Collision):
     particle at a wall has P = 0 and the wall particles near the surface are Dirichlet too, so
     no pressure holds it back, and at 0.5 l0 it slipped into the floor in a dam break (measured:
     at t = 0.40 s with l0 = a/10). No point of the wall region lies farther than l0/sqrt(2) from
-    a wall or dummy particle, so 0.8 l0 catches a particle anywhere in it.
+    a wall or dummy particle, so 0.8 l0 catches a particle anywhere in it; at 0.6 l0 one still
+    slid down between two floor particles (t = 0.45 s). Still water never comes that close:
+    its run is the same to the last bit at 0.6 and 0.8.
     """
 
     name = "koshizuka"
@@ -60,7 +62,7 @@ class KoshizukaCollision(Collision):
     params = {
         "distance_ratio": Param(0.5, "pairs closer than this times l0 collide", low=0.0,
                                 low_open=True, high=1.0),
-        "wall_distance_ratio": Param(0.6, "fluid-wall pairs closer than this times l0 collide",
+        "wall_distance_ratio": Param(0.8, "fluid-wall pairs closer than this times l0 collide",
                                      low=0.0, low_open=True, high=1.0),
         "restitution": Param(0.2, "coefficient of restitution", low=0.0, high=1.0),
     }

@@ -1,12 +1,28 @@
 """CG preconditioned by pyamg smoothed aggregation."""
 
 import time
+from contextlib import contextmanager
 
 import numpy as np
 import pyamg
 
 from ...core.interfaces import LinearSolver, SolveInfo
 from ...core.params import Param
+
+
+@contextmanager
+def _seeded_global_random(seed: int = 20150204):
+    """pyamg estimates the prolongation smoother's spectral radius from a start vector drawn
+    from numpy's global generator, so two runs of one case differed from the first step on.
+    A fixed seed makes runs repeat to the last bit; the caller's generator state is restored.
+    (Bounding the radius by row sums instead, pyamg's "local" weighting, is also repeatable but
+    was measured at 15 instead of 12 CG iterations on the benchmark.)"""
+    saved = np.random.get_state()
+    np.random.seed(seed)
+    try:
+        yield
+    finally:
+        np.random.set_state(saved)
 
 
 class AmgCG(LinearSolver):
@@ -43,12 +59,9 @@ class AmgCG(LinearSolver):
         start = time.perf_counter()
         rebuilt = self._needs_rebuild(matrix)
         if rebuilt:
-            # "local" weighting bounds the prolongation smoother's spectral radius by row sums;
-            # pyamg's default estimates it from a random start vector, which made two runs of
-            # the same case differ from the first step on
-            self._hierarchy = pyamg.smoothed_aggregation_solver(
-                matrix, symmetry="symmetric", max_coarse=50,
-                smooth=("jacobi", {"weighting": "local"}))
+            with _seeded_global_random():
+                self._hierarchy = pyamg.smoothed_aggregation_solver(matrix, symmetry="symmetric",
+                                                                    max_coarse=50)
             self._age = 0
         setup = time.perf_counter() - start
         residuals = []
