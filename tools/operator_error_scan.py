@@ -19,7 +19,6 @@ from particleflow.core.lattice import laplacian_lambda, reference_number_density
 
 def main(samples: int = 40, spacing: float = 0.01) -> None:
     rng = np.random.default_rng(0)
-    everyone = None
     print(f"{'kernel':<16}{'operator':<22}{'worst ratio':>12}")
     for kernel_name in registered("kernel"):
         kernel = component("kernel", kernel_name)

@@ -14,9 +14,6 @@ from ..core.state import FLUID, ParticleState
 from .settings import Settings
 from .stages import mps_stages
 
-#: the stage timings the benchmark reports, besides the stages themselves
-SUB_TIMINGS = ("ppe_assembly", "preconditioner", "solve")
-
 
 class Simulation:
     """Owns the algorithm's skeleton only: the physics lives in the components and the stages.

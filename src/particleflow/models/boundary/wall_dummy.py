@@ -2,8 +2,6 @@
 
 import math
 
-import numpy as np
-
 from ...core.interfaces import Boundary
 from ...core.state import DUMMY
 

@@ -44,7 +44,6 @@ def laplacian_matrix_loop(position, indptr, indices, rows, unknown, dirichlet, r
     diagonal only. A Dirichlet row is ``identity`` on the diagonal (2D/lambda: the size of a full
     row's diagonal), so the system keeps its size and order from step to step and stays symmetric.
     """
-    dim = position.shape[1]
     re2 = re * re
     nrows = rows.size
     size = np.zeros(nrows + 1, dtype=np.int64)
