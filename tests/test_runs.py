@@ -22,10 +22,12 @@ def _inside_tank(sim, width, height, spacing):
             and np.all(fluid[:, 1] > -half) and np.all(fluid[:, 1] < height + 10 * spacing))
 
 
-@pytest.fixture(scope="module")
-def still_water(tmp_path_factory):
+@pytest.fixture(scope="module", params=[0.0, 1.0e-6], ids=["incompressible", "quasi-compressible"])
+def still_water(tmp_path_factory, request):
+    # the quasi-compressible PPE must also come to rest at rho g h, uncompressed
     case = load_case(EXAMPLES / "hydrostatic.toml", ["output.snapshots=false",
-                                                     "output.progress_every=0"])
+                                                     "output.progress_every=0",
+                                                     f"scheme.compressibility={request.param}"])
     return case, run_case(case, tmp_path_factory.mktemp("still"), progress=False)
 
 

@@ -1,7 +1,7 @@
 """Cell-linked-list neighbour search giving CSR neighbour arrays.
 
 Particles are binned into square cells of side >= the search radius; each particle then scans the
-3^D surrounding cells. The lists are sorted by particle index (so matrix rows come out sorted)
+3^D surrounding cells once, writing into a per-particle buffer that is then packed into CSR. The lists are sorted by particle index (so matrix rows come out sorted)
 and exclude the particle itself.
 """
 
@@ -61,60 +61,58 @@ def _bin(position, radius):
     return low, counts, start, order
 
 
-@nb.njit(cache=True, inline="always")
-def _scan(i, position, r2, radius, low, counts, start, order, indices, head, write):
-    """Count (and, if ``write``, store sorted from ``head``) the neighbours of particle i."""
-    dim = position.shape[1]
-    home = np.empty(dim, dtype=np.int64)
-    for d in range(dim):
-        home[d] = int((position[i, d] - low[d]) / radius)
-    found = 0
-    for k in range(3 ** dim):
-        c = 0
-        stride = 1
-        rest = k
-        inside = True
-        for d in range(dim):
-            cd = home[d] + rest % 3 - 1
-            rest //= 3
-            if cd < 0 or cd >= counts[d]:
-                inside = False
-                break
-            c += cd * stride
-            stride *= counts[d]
-        if not inside:
-            continue
-        for s in range(start[c], start[c + 1]):
-            j = order[s]
-            if j == i:
-                continue
-            dist2 = squared_distance(position, i, j)
-            if dist2 < r2:
-                if write:
-                    # insertion keeps each list sorted by particle index
-                    p = head + found
-                    while p > head and indices[p - 1] > j:
-                        indices[p] = indices[p - 1]
-                        p -= 1
-                    indices[p] = j
-                found += 1
-    return found
-
-
 @nb.njit(cache=True, parallel=True)
-def _search(position, radius, low, counts, start, order):
-    n = position.shape[0]
+def _search(position, radius, low, counts, start, order, width):
+    """One pass over the 3^D cells around each particle, into a buffer of ``width`` per particle.
+
+    Particles are visited in cell order, so neighbouring threads' reads stay in cache. Returns
+    the CSR arrays and the largest count: if that exceeds ``width`` the lists are incomplete and
+    the caller searches again with a wider buffer.
+    """
+    n, dim = position.shape
     r2 = radius * radius
-    size = np.zeros(n + 1, dtype=np.int64)
-    empty = np.empty(0, dtype=np.int64)
-    for i in nb.prange(n):
-        size[i + 1] = _scan(i, position, r2, radius, low, counts, start, order, empty, 0, False)
+    buffer = np.empty((n, width), dtype=np.int64)
+    count = np.zeros(n, dtype=np.int64)
+    for s in nb.prange(n):
+        i = order[s]
+        found = 0
+        for k in range(3 ** dim):
+            c = 0
+            stride = 1
+            rest = k
+            inside = True
+            for d in range(dim):
+                cd = int((position[i, d] - low[d]) / radius) + rest % 3 - 1
+                rest //= 3
+                if cd < 0 or cd >= counts[d]:
+                    inside = False
+                    break
+                c += cd * stride
+                stride *= counts[d]
+            if not inside:
+                continue
+            for t in range(start[c], start[c + 1]):
+                j = order[t]
+                if j != i and squared_distance(position, i, j) < r2:
+                    if found < width:
+                        buffer[i, found] = j
+                    found += 1
+        count[i] = found
+    indptr = np.zeros(n + 1, dtype=np.int64)
     for i in range(n):
-        size[i + 1] += size[i]
-    indices = np.empty(size[n], dtype=np.int64)
+        indptr[i + 1] = indptr[i] + min(count[i], width)
+    indices = np.empty(indptr[n], dtype=np.int64)
     for i in nb.prange(n):
-        _scan(i, position, r2, radius, low, counts, start, order, indices, size[i], True)
-    return size, indices
+        head = indptr[i]
+        for a in range(indptr[i + 1] - head):
+            # insertion keeps each list sorted by particle index
+            j = buffer[i, a]
+            p = head + a
+            while p > head and indices[p - 1] > j:
+                indices[p] = indices[p - 1]
+                p -= 1
+            indices[p] = j
+    return indptr, indices, count.max() if n > 0 else 0
 
 
 def find_neighbors(position: np.ndarray, radius: float) -> Neighbors:
@@ -125,5 +123,13 @@ def find_neighbors(position: np.ndarray, radius: float) -> Neighbors:
     if np.prod(counts.astype(np.float64)) > 50 * position.shape[0] + 1e6:
         raise ValueError("particles are spread over a far larger region than the case: "
                          f"{counts.tolist()} cells of {radius:g} m")
-    indptr, indices = _search(position, radius, low, counts, start, order)
+    occupancy = np.diff(start)
+    # a list holds at most 3^D times the fullest cell; twice the mean keeps the buffer small
+    bound = 3 ** position.shape[1] * int(occupancy.max(initial=0))
+    filled = occupancy[occupancy > 0]
+    mean = float(filled.mean()) if filled.size else 1.0
+    width = max(1, min(bound, 2 * 3 ** position.shape[1] * int(np.ceil(mean))))
+    indptr, indices, longest = _search(position, radius, low, counts, start, order, width)
+    if longest > width:
+        indptr, indices, _ = _search(position, radius, low, counts, start, order, int(longest))
     return Neighbors(indptr, indices, radius)

@@ -48,6 +48,8 @@ SECTIONS: dict[str, dict[str, Param]] = {
     "scheme": {
         "clamp_negative_pressure": Param(True, "set P < 0 to 0 after the solve", kind=bool),
         "neighbor_skin": Param(0.0, "extra neighbour-search reach, in l0", low=0.0, high=2.0),
+        "compressibility": Param(0.0, "quasi-compressibility alpha of the PPE (0: incompressible)",
+                                 low=0.0, high=1.0e-3, unit="1/Pa"),
     },
     "output": {
         "every": Param(0.01, "simulated time between snapshots", low=0.0, low_open=True,
@@ -324,7 +326,8 @@ def build_simulation(case: Case):
         gravity=np.array(v["fluid"]["gravity"], dtype=np.float64), dt=v["time"]["dt"],
         end_time=v["time"]["end"], radii=radii,
         clamp_negative_pressure=v["scheme"]["clamp_negative_pressure"],
-        neighbor_skin=v["scheme"]["neighbor_skin"] * spacing)
+        neighbor_skin=v["scheme"]["neighbor_skin"] * spacing,
+        compressibility=v["scheme"]["compressibility"])
     probes = []
     for probe in v["probes"]:
         if probe["type"] == "pressure":

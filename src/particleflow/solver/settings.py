@@ -21,6 +21,8 @@ class Settings:
     clamp_negative_pressure: bool = True
     #: extra neighbour-search reach beyond the largest radius, m
     neighbor_skin: float = 0.0
+    #: quasi-compressibility alpha of the PPE, 1/Pa (0: incompressible); see stages.pressure
+    compressibility: float = 0.0
 
     @property
     def dimensions(self) -> int:

@@ -110,7 +110,27 @@ def _floating(matrix, anchored) -> np.ndarray:
     return _unreached(matrix.indptr, matrix.indices, anchored)
 
 
+@nb.njit(cache=True)
+def _shift_diagonal(indptr, indices, data, free, shift):
+    for r in range(free.size):
+        if free[r]:
+            for k in range(indptr[r], indptr[r + 1]):
+                if indices[k] == r:
+                    data[k] += shift
+                    break
+
+
 def pressure(sim) -> None:
+    """Assemble and solve the PPE (eq. 7) for P^{n+1} over the pressure-carrying particles.
+
+    With a quasi-compressibility alpha (``settings.compressibility``, after Tanaka & Masunaga
+    2010) the free rows solve  -lap P + c P = -source + c P^n,  c = rho alpha / dt^2: the
+    backward-Euler step of alpha dP/dt = -div u. The P^n term keeps a fluid at rest exactly
+    incompressible (the shift cancels once P stops changing); without it, still water would
+    have to compress until the small density term carried the hydrostatic load (the still-water
+    test reads a quarter of rho g h then). The shift strengthens the diagonal, so Krylov solvers
+    need far fewer iterations.
+    """
     state, s = sim.state, sim.settings
     start = time.perf_counter()
     rows = sim.pressure_particles
@@ -128,6 +148,10 @@ def pressure(sim) -> None:
                                      sim.carries & ~dirichlet, s.radii["gradient"],
                                      sim.n0["gradient"], sim.kernel))
     rhs = np.where(free, -np.asarray(sim.source.rhs(inputs))[rows], 0.0)
+    if s.compressibility > 0.0:
+        shift = s.density * s.compressibility / s.dt**2
+        _shift_diagonal(matrix.indptr, matrix.indices, matrix.data, free, shift)
+        rhs += np.where(free, shift * state.pressure[rows], 0.0)
     sim.timings["ppe_assembly"] = time.perf_counter() - start
     result = np.zeros(state.count)
     if free.any():

@@ -1,18 +1,86 @@
-"""Conjugate gradients with a Jacobi (diagonal) preconditioner."""
+"""Conjugate gradients with a Jacobi (diagonal) preconditioner, compiled.
+
+The whole iteration runs in one numba function over the CSR arrays: a PPE of 14,000 unknowns
+costs ~0.2 ms per iteration in sparse products, and scipy's loop adds a comparable Python cost
+per iteration on top, which matters once the quasi-compressibility term brings the count down
+to ~20 iterations.
+"""
 
 import time
 
+import numba as nb
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 from ...core.interfaces import LinearSolver, SolveInfo
 from ...core.params import Param
 
 
+@nb.njit(cache=True, parallel=True)
+def _product_and_dot(indptr, indices, data, p, q):
+    """q = A p, and returns p . q (one pass over the matrix)."""
+    total = 0.0
+    for r in nb.prange(p.size):
+        s = 0.0
+        for k in range(indptr[r], indptr[r + 1]):
+            s += data[k] * p[indices[k]]
+        q[r] = s
+        total += p[r] * s
+    return total
+
+
+@nb.njit(cache=True, parallel=True)
+def _update(x, residual, z, p, q, inverse_diagonal, step):
+    """x += step p, r -= step q, z = M^-1 r; returns (r . z, r . r)."""
+    rz = 0.0
+    rr = 0.0
+    for r in nb.prange(x.size):
+        x[r] += step * p[r]
+        residual[r] -= step * q[r]
+        z[r] = inverse_diagonal[r] * residual[r]
+        rz += residual[r] * z[r]
+        rr += residual[r] * residual[r]
+    return rz, rr
+
+
+@nb.njit(cache=True, parallel=True)
+def _direction(p, z, beta):
+    for r in nb.prange(p.size):
+        p[r] = z[r] + beta * p[r]
+
+
+@nb.njit(cache=True)
+def preconditioned_cg(indptr, indices, data, rhs, x, inverse_diagonal, tolerance, max_iterations):
+    """Solve A x = rhs in place from the start x; returns the iteration count.
+
+    Stops when ||r|| <= tolerance ||rhs|| on the recursively updated residual.
+    """
+    n = rhs.size
+    residual = np.empty(n)
+    q = np.empty(n)
+    _product_and_dot(indptr, indices, data, x, q)
+    for r in range(n):
+        residual[r] = rhs[r] - q[r]
+    z = inverse_diagonal * residual
+    p = z.copy()
+    rz = np.dot(residual, z)
+    target = tolerance * np.sqrt(np.dot(rhs, rhs))
+    if np.sqrt(np.dot(residual, residual)) <= target:
+        return 0
+    for iteration in range(1, max_iterations + 1):
+        pq = _product_and_dot(indptr, indices, data, p, q)
+        if pq <= 0.0:
+            return iteration  # A is not positive definite along p: nothing more CG can do
+        rz_next, rr = _update(x, residual, z, p, q, inverse_diagonal, rz / pq)
+        if np.sqrt(rr) <= target:
+            return iteration
+        _direction(p, z, rz_next / rz)
+        rz = rz_next
+    return max_iterations
+
+
 class CG(LinearSolver):
     name = "cg"
-    reference = "Hestenes & Stiefel 1952; scipy.sparse.linalg.cg"
+    reference = "Hestenes & Stiefel 1952 (conjugate gradients); Jacobi preconditioning"
     params = {
         "tolerance": Param(1e-8, "relative residual ||b - Ax|| / ||b||", low=0.0, low_open=True),
         "max_iterations": Param(5000, "CG iteration limit", kind=int, low=1),
@@ -21,15 +89,17 @@ class CG(LinearSolver):
 
     def solve(self, matrix, rhs, x0):
         start = time.perf_counter()
-        preconditioner = sp.diags(1.0 / matrix.diagonal()) if self.jacobi else None
-        count = [0]
-
-        def counter(_):
-            count[0] += 1
-
-        x, _ = spla.cg(matrix, rhs, x0=x0, rtol=self.tolerance, atol=0.0,
-                       maxiter=self.max_iterations, M=preconditioner, callback=counter)
+        rhs = np.ascontiguousarray(rhs, dtype=np.float64)
+        x = np.array(x0, dtype=np.float64)
+        inverse_diagonal = (1.0 / matrix.diagonal() if self.jacobi else np.ones(rhs.size))
+        # scipy's own index arrays (int32 below 2^31 entries): a copy costs as much as 3 iterations
+        indptr, indices = matrix.indptr, matrix.indices
+        data = matrix.data.astype(np.float64, copy=False)
+        iterations = preconditioned_cg(indptr, indices, data, rhs, x, inverse_diagonal,
+                                       self.tolerance, self.max_iterations)
+        product = np.empty_like(x)
+        _product_and_dot(indptr, indices, data, x, product)
         elapsed = time.perf_counter() - start
         norm_b = np.linalg.norm(rhs) or 1.0
-        residual = float(np.linalg.norm(rhs - matrix @ x) / norm_b)
-        return x, SolveInfo(count[0], residual, 0.0, elapsed)
+        residual = float(np.linalg.norm(rhs - product) / norm_b)
+        return x, SolveInfo(int(iterations), residual, 0.0, elapsed)
