@@ -5,8 +5,10 @@
 
 The dam break is the one PolyMPS is timed on: tank 1.608 m x 0.6 m inner (1.61 m rounded down to
 a whole number of spacings), water 0.6 m x 0.3 m at the left wall, l0 = 0.004 m, dt = 2e-4 s,
-one wall layer and two dummy layers. The last line is machine-readable:
-``particles=N steps=S total_ms_per_step=X``.
+one wall layer and two dummy layers, with PolyMPS's quasi-compressibility alpha = 1e-6 1/Pa
+solved by Jacobi-CG. The paper's incompressible PPE is
+``--set scheme.compressibility=0 --set components.linear_solver.type=amg-cg``.
+The last line is machine-readable: ``particles=N steps=S total_ms_per_step=X``.
 """
 
 from __future__ import annotations
@@ -28,6 +30,10 @@ spacing = 0.004
 [time]
 dt = 2.0e-4
 end = 10.0
+[scheme]
+compressibility = 1.0e-6
+[components.linear_solver]
+type = "cg"
 [geometry.tank]
 width = 1.608
 height = 0.6
