@@ -29,3 +29,21 @@ position = [0.0, 0.0146]
 every = 0.05
 progress_every = 0.0
 """
+
+#: the paper's tank at 20 mm (3 wall/dummy layers, roof), still: for geometry tests
+COARSE_TANK = """
+[case]
+name = "coarse_tank"
+spacing = 0.02
+[time]
+dt = 1.0e-3
+end = 0.5
+[geometry.tank]
+width = 0.8
+height = 0.5
+fill_depth = 0.24
+roof = true
+[output]
+every = 0.05
+progress_every = 0.0
+"""

@@ -63,3 +63,44 @@ def assemble(parts: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np
 
 def fluid_kinds(count: int) -> np.ndarray:
     return np.full(count, FLUID, dtype=np.int8)
+
+
+def baffle_rows(centre_height: float, layers: int, spacing: float) -> int:
+    """The first lattice row of a plate of ``layers`` rows whose mid-plane is nearest the height.
+
+    Rows sit at (j + 1/2) l0, so a plate of rows j0 .. j0 + layers - 1 has its mid-plane at
+    (j0 + layers/2) l0; the nearest placement is within l0/2 of the requested height.
+    """
+    return int(np.floor(centre_height / spacing - 0.5 * layers + 0.5))
+
+
+def baffles(width: float, spacing: float, centre_height: float, reach: float, layers: int,
+            wall_layers: int) -> tuple[np.ndarray, np.ndarray]:
+    """Two symmetric horizontal plates, one on each side wall, as wall and dummy particles.
+
+    Each plate spans x in [0, reach] (left) and [width - reach, width] (right) and ``layers``
+    lattice rows around ``centre_height``. The rows and the tip column within ``wall_layers`` of
+    a face the fluid touches are wall particles (they carry pressure), the core is dummy.
+    """
+    nx = cell_count(width, spacing, "geometry.tank.width")
+    columns = int(round(reach / spacing))
+    first = baffle_rows(centre_height, layers, spacing)
+    i = np.arange(columns)
+    j = np.arange(layers)
+    ii, jj = np.meshgrid(i, j, indexing="ij")
+    # depth below the nearest exposed face: bottom, top, tip (the root joins the tank wall)
+    depth = np.minimum.reduce([jj + 1, layers - jj, columns - ii]).ravel()
+    kind = np.where(depth <= wall_layers, WALL, DUMMY).astype(np.int8)
+    rows = (first + jj.ravel() + 0.5) * spacing
+    left = np.column_stack([(ii.ravel() + 0.5) * spacing, rows])
+    right = np.column_stack([(nx - 0.5 - ii.ravel()) * spacing, rows])
+    return np.concatenate([left, right]), np.concatenate([kind, kind])
+
+
+def without_overlap(fluid: np.ndarray, solid: np.ndarray, spacing: float) -> np.ndarray:
+    """The fluid points that do not share a lattice cell with any solid particle."""
+    def keys(points):
+        cells = np.floor(points / spacing).astype(np.int64) + (1 << 20)
+        return cells[:, 0] + (cells[:, 1] << 21)
+
+    return fluid[~np.isin(keys(fluid), keys(solid))]

@@ -67,6 +67,18 @@ TANK = {
                         unit="m"),
     "roof": Param(False, "close the tank at the top", kind=bool),
 }
+BAFFLES = {
+    "h_over_d": Param(None, "height of the plates' mid-plane over the fill depth", low=0.0,
+                      low_open=True),
+    "height": Param(None, "height of the plates' mid-plane above the bottom (instead of "
+                          "h_over_d)", low=0.0, low_open=True, unit="m"),
+    "w_over_L": Param(None, "reach of each plate into the tank over the tank width", low=0.0,
+                      low_open=True, high=0.5, high_open=True),
+    "width": Param(None, "reach of each plate into the tank (instead of w_over_L)", low=0.0,
+                   low_open=True, unit="m"),
+    "layers": Param(3, "plate thickness in lattice rows (wall, dummy core, wall)", kind=int,
+                    low=2, high=20),
+}
 BLOCK = {
     "origin": Param(REQUIRED, "lower-left corner in the tank frame", kind=list, length=2,
                     unit="m"),
@@ -215,7 +227,7 @@ def _geometry(raw: Any, spacing: float) -> dict:
             raise CaseError(join("geometry", key), suggest(key, ["tank", "blocks"]))
     if "tank" not in raw:
         raise CaseError("geometry.tank", "missing; a case needs a tank")
-    tank = check_table(raw["tank"], TANK, "geometry.tank")
+    tank = check_table(raw["tank"], TANK, "geometry.tank", ignore=("baffles",))
     cell_count(tank["width"], spacing, "geometry.tank.width")
     cell_count(tank["height"], spacing, "geometry.tank.height")
     if tank["fill_depth"] > tank["height"]:
@@ -223,6 +235,8 @@ def _geometry(raw: Any, spacing: float) -> dict:
                                                     f"tank (height {tank['height']!r} m)")
     if tank["fill_depth"] > 0:
         cell_count(tank["fill_depth"], spacing, "geometry.tank.fill_depth")
+    if "baffles" in raw["tank"]:
+        tank["baffles"] = _baffles(raw["tank"]["baffles"], tank, spacing)
     blocks_raw = raw.get("blocks", [])
     if not isinstance(blocks_raw, list):
         raise CaseError("geometry.blocks", "expected a list of tables ([[geometry.blocks]])")
@@ -240,6 +254,47 @@ def _geometry(raw: Any, spacing: float) -> dict:
     if tank["fill_depth"] == 0 and not blocks:
         raise CaseError("geometry", "no fluid: give geometry.tank.fill_depth or [[geometry.blocks]]")
     return {"tank": tank, "blocks": blocks}
+
+
+def _baffles(raw: Any, tank: dict, spacing: float) -> dict | None:
+    """Resolve h/d, w/L or metres into one placement, refusing plates that do not fit."""
+    from ..cases.geometry import baffle_rows
+
+    where = "geometry.tank.baffles"
+    baffles = check_table(raw, BAFFLES, where)
+    for relative, absolute, scale, name in (("h_over_d", "height", tank["fill_depth"], "d"),
+                                            ("w_over_L", "width", tank["width"], "L")):
+        given = [k for k in (relative, absolute) if baffles[k] is not None]
+        if len(given) != 1:
+            raise CaseError(where, f"give exactly one of {relative} and {absolute} (got "
+                                   f"{' and '.join(given) or 'neither'})")
+        if given[0] == relative:
+            if scale <= 0:
+                raise CaseError(f"{where}.{relative}", f"needs geometry.tank.fill_depth ({name})"
+                                                       f" > 0; give {absolute} in metres instead")
+            baffles[absolute] = baffles[relative] * scale
+        elif scale > 0:
+            baffles[relative] = baffles[absolute] / scale
+    height, reach, layers = baffles["height"], baffles["width"], baffles["layers"]
+    first = baffle_rows(height, layers, spacing)
+    bottom, top = first * spacing, (first + layers) * spacing
+    if bottom < spacing - 1e-9 * spacing:
+        raise CaseError(f"{where}.height", f"a plate of {layers} rows at {height:g} m reaches "
+                                           f"down to {bottom:g} m: it must leave at least one "
+                                           f"row of fluid above the bottom")
+    if top > tank["height"] - spacing + 1e-9 * spacing:
+        raise CaseError(f"{where}.height", f"a plate of {layers} rows at {height:g} m reaches "
+                                           f"{top:g} m, at or above the roof ({tank['height']:g} m"
+                                           f" less one row)")
+    columns = int(round(reach / spacing))
+    if columns < 1:
+        raise CaseError(f"{where}.width", f"{reach:g} m is less than one spacing ({spacing:g} m)")
+    if 2 * columns >= round(tank["width"] / spacing):
+        raise CaseError(f"{where}.width", f"{reach:g} m is half the tank width "
+                                          f"({tank['width']:g} m) or more: the plates would meet")
+    baffles["placed_height"] = (first + 0.5 * layers) * spacing
+    baffles["placed_width"] = columns * spacing
+    return baffles
 
 
 def _components(raw: dict, registry: Registry) -> dict:
@@ -293,7 +348,7 @@ def _probes(raw: Any, values: dict) -> list[dict]:
 
 def build_simulation(case: Case):
     """The simulation a validated case describes."""
-    from ..cases import geometry
+    from ..cases.layout import layout
     from ..cases.probes import ExtentProbe, PressureProbe
     from ..core.state import ParticleState
     from ..solver.settings import Settings
@@ -304,22 +359,7 @@ def build_simulation(case: Case):
     radii = {use: ratio * spacing for use, ratio in v["influence_radius"].items()}
     components = case.components
     wall_layers, dummy_layers = components["boundary"].layers(spacing, radii)
-    tank = v["geometry"]["tank"]
-    parts = []
-    blocks = list(v["geometry"]["blocks"])
-    if tank["fill_depth"] > 0:
-        blocks.insert(0, {"origin": [0.0, 0.0], "size": [tank["width"], tank["fill_depth"]]})
-    for k, block in enumerate(blocks):
-        fluid = geometry.fluid_block(block["origin"], block["size"], spacing,
-                                     f"geometry.blocks.{k}")
-        parts.append((fluid, geometry.fluid_kinds(len(fluid))))
-    parts.append(geometry.tank(tank["width"], tank["height"], spacing, wall_layers, dummy_layers,
-                               roof=tank["roof"]))
-    position, kind = geometry.assemble(parts)
-    fluid_points = position[kind == 0]
-    keys = np.round(fluid_points / spacing * 2).astype(np.int64)
-    if np.unique(keys, axis=0).shape[0] != keys.shape[0]:
-        raise CaseError("geometry.blocks", "fluid blocks overlap each other or the fill depth")
+    position, kind = layout(v["geometry"], spacing, wall_layers, dummy_layers)
     state = ParticleState(position, np.zeros_like(position), kind)
     settings = Settings(
         spacing=spacing, density=v["fluid"]["density"], viscosity=v["fluid"]["viscosity"],
