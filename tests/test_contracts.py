@@ -173,6 +173,7 @@ def test_motion_is_rigid_starts_in_place_and_velocity_is_the_rate(name, t):
     behind, _ = motion.rigid_transform(max(t - h, 0.0), points)
     rate = (ahead - behind) / (t + h - max(t - h, 0.0))
     assert np.allclose(velocity, rate, atol=1e-5 * (1 + np.abs(velocity).max()))
+    assert np.allclose(motion.to_tank_frame(t, moved), points, atol=1e-12)
 
 
 def test_reference_lattice_constants_are_those_of_the_paper_setup():

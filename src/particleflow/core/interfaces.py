@@ -179,6 +179,19 @@ class Motion(Component):
     def rigid_transform(self, t: float, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Positions and velocities at time t of points given at their t = 0 positions."""
 
+    def to_tank_frame(self, t: float, points: np.ndarray) -> np.ndarray:
+        """Where points seen at time t were at t = 0 (inverse of the rigid map).
+
+        The map x = R p + c is read off the images of the origin and the unit vectors, so any
+        rigid motion gets its inverse without writing one.
+        """
+        dim = points.shape[1]
+        basis = np.vstack([np.zeros(dim), np.eye(dim)])
+        images, _ = self.rigid_transform(t, basis)
+        shift = images[0]
+        rotation = (images[1:] - shift).T
+        return (points - shift) @ rotation
+
 
 FAMILIES: dict[str, type[Component]] = {
     cls.family: cls

@@ -18,6 +18,7 @@ from .linear_solver.cg import CG
 from .linear_solver.direct import DirectSolver
 from .motion.fixed import FixedMotion
 from .motion.harmonic import HarmonicMotion
+from .motion.roll import RollMotion
 from .source.divergence import DivergenceSource
 from .source.mixed import MixedSource
 from .source.pnd import NumberDensitySource
@@ -32,7 +33,7 @@ BUILTINS = (
     WallDummyBoundary,
     KoshizukaCollision, NoCollision,
     AmgCG, CG, DirectSolver,
-    FixedMotion, HarmonicMotion,
+    FixedMotion, HarmonicMotion, RollMotion,
 )
 
 #: What a case gets for a family it does not name.
