@@ -1,4 +1,4 @@
-"""The command line: ``particleflow run | plugins``."""
+"""The command line: ``particleflow run | plot | plugins``."""
 
 from __future__ import annotations
 
@@ -17,6 +17,18 @@ def _run(args) -> int:
     result = run_case(case, out, progress=not args.quiet, overwrite=args.overwrite)
     print(f"finished {result.steps} steps in {result.wall_seconds:.1f} s; run folder: "
           f"{result.folder}")
+    return 0
+
+
+def _plot(args) -> int:
+    from .io.plots import plot_run
+
+    try:
+        made = plot_run(args.folder, args.times)
+    except FileNotFoundError as error:
+        raise CaseError("RUNDIR", str(error)) from None
+    for path in made:
+        print(path)
     return 0
 
 
@@ -48,6 +60,11 @@ def parser() -> argparse.ArgumentParser:
     run.add_argument("--overwrite", action="store_true", help="reuse a folder that holds a run")
     run.add_argument("--quiet", action="store_true", help="no progress lines")
     run.set_defaults(handler=_run)
+    plot = commands.add_parser("plot", help="draw the plots of a run folder into its plots/")
+    plot.add_argument("folder", metavar="RUNDIR", help="a run folder")
+    plot.add_argument("--times", type=float, nargs="+", metavar="T",
+                      help="snapshot times to draw (default: the case's output.plot_times)")
+    plot.set_defaults(handler=_plot)
     plugins = commands.add_parser("plugins", help="list every registered component")
     plugins.set_defaults(handler=_plugins)
     return top

@@ -6,6 +6,10 @@ the offset, so a pressure field that is linear in space is read exactly from a s
 neighbourhood; free-surface particles (P = 0) take part like any other. The point is given in the
 tank frame at t = 0 and moves with the tank.
 
+``elevation``: the height of the liquid at x (both in the tank frame): the top of the highest
+fluid particle (its centre + l0/2) within half a window of x. At a wall this is the run-up;
+a splash above the gauge counts, as it would for a wave probe wire.
+
 ``extent``: the largest coordinate of any fluid particle along an axis (e.g. the surge front of a
 dam break).
 """
@@ -33,6 +37,22 @@ class PressureProbe:
                           1.0 - distance / self.radius, 0.0)
         total = weight.sum()
         return float(weight @ state.pressure / total) if total > 0 else float("nan")
+
+
+class ElevationProbe:
+    kind = "elevation"
+
+    def __init__(self, name: str, x: float, window: float, spacing: float):
+        self.name = name
+        self.x = x
+        self.window = window
+        self.spacing = spacing
+
+    def read(self, simulation) -> float:
+        state = simulation.state
+        fluid = simulation.motion.to_tank_frame(state.time, state.position[simulation.fluid])
+        near = np.abs(fluid[:, 0] - self.x) <= 0.5 * self.window
+        return float(fluid[near, 1].max() + 0.5 * self.spacing) if near.any() else 0.0
 
 
 class ExtentProbe:

@@ -1,7 +1,8 @@
 """Compiled loops shared by the scheme and several models.
 
 Each takes the kernel's compiled ``w(r, re)`` as an argument; numba specialises one loop per
-kernel, so no Python function is called per particle or per pair.
+kernel, so no Python function is called per particle or per pair. Callers bind the kernel with
+:func:`particleflow.core.specialise.specialise`, which makes the specialised loop cacheable.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ def squared_distance(position, i, j):
     return total
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(parallel=True)  # cached through core.specialise
 def number_density_loop(position, indptr, indices, re, w, out):
     """n_i = sum_{j != i, r_ij < re} w(r_ij, re) over all particles (Koshizuka & Oka 1996)."""
     n, dim = position.shape
@@ -38,5 +39,7 @@ def number_density_loop(position, indptr, indices, re, w, out):
 
 def number_density(position, neighbors, re, kernel) -> np.ndarray:
     out = np.empty(position.shape[0])
-    return number_density_loop(position, neighbors.indptr, neighbors.indices, re, kernel.weight,
-                               out)
+    from .specialise import specialise
+
+    return specialise(number_density_loop, kernel.weight)(position, neighbors.indptr,
+                                                          neighbors.indices, re, out)

@@ -57,6 +57,9 @@ SECTIONS: dict[str, dict[str, Param]] = {
         "snapshots": Param(True, "write particle snapshots", kind=bool),
         "progress_every": Param(2.0, "wall-clock seconds between progress lines", low=0.0,
                                 unit="s"),
+        "plots": Param(True, "draw the plots into plots/ when the run ends", kind=bool),
+        "plot_times": Param([], "times of the particle snapshots to draw (none: six spread "
+                                "over the run)", kind=list, low=0.0, unit="s"),
     },
 }
 
@@ -92,6 +95,13 @@ PROBES = {
         "position": Param(REQUIRED, "point in the tank frame at t = 0", kind=list, length=2,
                           unit="m"),
         "radius": Param(2.1, "averaging radius, in l0", low=0.0, low_open=True, high=10.0),
+    },
+    "elevation": {
+        "name": Param(REQUIRED, "column name in probes.csv", kind=str),
+        "type": Param("elevation", "probe type", kind=str),
+        "x": Param(REQUIRED, "gauge position across the tank, tank frame", unit="m"),
+        "window": Param(2.0, "width of the column searched, in l0", low=0.0, low_open=True,
+                        high=20.0),
     },
     "extent": {
         "name": Param(REQUIRED, "column name in probes.csv", kind=str),
@@ -342,6 +352,9 @@ def _probes(raw: Any, values: dict) -> list[dict]:
                 if not -1e-9 <= x <= top + 1e-9:
                     raise CaseError(f"{where}.position[{d}]", f"{x!r} m is outside the tank "
                                                               f"[0, {top}]")
+        if kind == "elevation" and not -1e-9 <= probe["x"] <= tank["width"] + 1e-9:
+            raise CaseError(f"{where}.x", f"{probe['x']!r} m is outside the tank "
+                                          f"[0, {tank['width']}]")
         out.append(probe)
     return out
 
@@ -349,7 +362,7 @@ def _probes(raw: Any, values: dict) -> list[dict]:
 def build_simulation(case: Case):
     """The simulation a validated case describes."""
     from ..cases.layout import layout
-    from ..cases.probes import ExtentProbe, PressureProbe
+    from ..cases.probes import ElevationProbe, ExtentProbe, PressureProbe
     from ..core.state import ParticleState
     from ..solver.settings import Settings
     from ..solver.simulation import Simulation
@@ -373,6 +386,9 @@ def build_simulation(case: Case):
         if probe["type"] == "pressure":
             probes.append(PressureProbe(probe["name"], probe["position"],
                                         probe["radius"] * spacing))
+        elif probe["type"] == "elevation":
+            probes.append(ElevationProbe(probe["name"], probe["x"], probe["window"] * spacing,
+                                         spacing))
         else:
             probes.append(ExtentProbe(probe["name"], probe["axis"]))
     return Simulation(state, components, settings, probes)

@@ -8,13 +8,13 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
 from ..core.registry import default_registry
 from ..solver.simulation import single_threaded_blas
 from .atomic import write_atomic
 from .case_file import Case, build_simulation
 from .manifest import build_manifest, dumps
+from .plots import plot_run
+from .probe_table import read_probes  # noqa: F401  (re-exported: the run folder's reader)
 from .snapshots import SnapshotSeries
 
 STEP_COLUMNS = ("step", "time", "ms_per_step", "ppe_iterations", "ppe_residual", "surface")
@@ -124,10 +124,6 @@ def run_case(case: Case, out: str | Path, progress: bool = True, overwrite: bool
             write_atomic(folder / "manifest.json", dumps(manifest))
     if progress:
         meter.update(sim, step_ms if sim.state.step else 0.0, force=True)
+    if output["plots"]:
+        plot_run(folder)
     return RunResult(folder, sim.state.step, time.perf_counter() - started, sim)
-
-
-def read_probes(folder: str | Path) -> dict[str, np.ndarray]:
-    """The probe CSV of a run folder as arrays by column."""
-    data = np.genfromtxt(Path(folder) / "probes.csv", delimiter=",", names=True)
-    return {name: np.atleast_1d(data[name]) for name in data.dtype.names}

@@ -4,9 +4,10 @@ import numba as nb
 import numpy as np
 
 from ...core.interfaces import Divergence
+from ...core.specialise import specialise
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(parallel=True)  # cached through core.specialise
 def divergence_loop(position, velocity, indptr, indices, target, re, scale, w, out):
     """<div u>_i = D/n0 sum_j (u_j - u_i) . r_ij / |r_ij|^2 w(|r_ij|)."""
     n, dim = position.shape
@@ -37,5 +38,5 @@ class MPSDivergence(Divergence):
     def apply(self, position, velocity, neighbors, target, re, n0, kernel):
         out = np.empty(position.shape[0])
         dim = position.shape[1]
-        return divergence_loop(position, velocity, neighbors.indptr, neighbors.indices, target,
-                               re, dim / n0, kernel.weight, out)
+        return specialise(divergence_loop, kernel.weight)(
+            position, velocity, neighbors.indptr, neighbors.indices, target, re, dim / n0, out)

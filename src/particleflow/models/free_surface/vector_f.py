@@ -7,9 +7,10 @@ from ...core.interfaces import FreeSurface
 from ...core.params import Param
 from ...core.state import DUMMY
 from ...core.loops import squared_distance
+from ...core.specialise import specialise
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(parallel=True)  # cached through core.specialise
 def surface_vector_norm_loop(position, indptr, indices, re, scale, w, out):
     """|F_i| with F_i = D/n0 sum_j (r_i - r_j)/|r_i - r_j| w(|r_ij|)  (eq. 8)."""
     n, dim = position.shape
@@ -37,9 +38,9 @@ def surface_vector_norm_loop(position, indptr, indices, re, scale, w, out):
 def surface_vector_norms(inputs):
     out = np.empty(inputs.position.shape[0])
     dim = inputs.position.shape[1]
-    return surface_vector_norm_loop(inputs.position, inputs.neighbors.indptr,
-                                    inputs.neighbors.indices, inputs.re, dim / inputs.n0,
-                                    inputs.kernel.weight, out)
+    return specialise(surface_vector_norm_loop, inputs.kernel.weight)(
+        inputs.position, inputs.neighbors.indptr, inputs.neighbors.indices, inputs.re,
+        dim / inputs.n0, out)
 
 
 class VectorFSurface(FreeSurface):

@@ -5,9 +5,10 @@ import numpy as np
 
 from ...core.interfaces import Gradient
 from ...core.loops import squared_distance
+from ...core.specialise import specialise
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(parallel=True)  # cached through core.specialise
 def momentum_conserving_loop(position, pressure, indptr, indices, target, carries, re, scale, w,
                              out):
     """<grad P>_i = D/n0 sum_j (P_j + P_i) r_ij / |r_ij|^2 w(|r_ij|)  (eq. 4)."""
@@ -42,5 +43,6 @@ class MomentumConservingGradient(Gradient):
     def apply(self, position, field, neighbors, target, carries, re, n0, kernel):
         out = np.empty_like(position)
         dim = position.shape[1]
-        return momentum_conserving_loop(position, field, neighbors.indptr, neighbors.indices,
-                                        target, carries, re, dim / n0, kernel.weight, out)
+        return specialise(momentum_conserving_loop, kernel.weight)(
+            position, field, neighbors.indptr, neighbors.indices, target, carries, re, dim / n0,
+            out)

@@ -5,9 +5,10 @@ import numpy as np
 
 from ...core.interfaces import Laplacian
 from ...core.loops import squared_distance
+from ...core.specialise import specialise
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(parallel=True)  # cached through core.specialise
 def laplacian_loop(position, field, indptr, indices, target, include, re, coef, w, out):
     """<lap phi>_i = 2D/(n0 lambda) sum_j (phi_j - phi_i) w(|r_ij|)  (eq. 5); coef = 2D/(n0 lambda)."""
     n, dim = position.shape
@@ -33,7 +34,7 @@ def laplacian_loop(position, field, indptr, indices, target, include, re, coef, 
     return out
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(parallel=True)  # cached through core.specialise
 def laplacian_matrix_loop(position, indptr, indices, rows, unknown, dirichlet, re, coef, identity,
                           w):
     """CSR of A = -lap over the pressure-carrying particles, in particle order.
@@ -108,13 +109,14 @@ class KoshizukaLaplacian(Laplacian):
         dim = position.shape[1]
         field2d = field.reshape(field.shape[0], -1)
         out = np.empty_like(field2d, dtype=np.float64)
-        laplacian_loop(position, field2d, neighbors.indptr, neighbors.indices, target, include,
-                       re, 2.0 * dim / (n0 * lam), kernel.weight, out)
+        specialise(laplacian_loop, kernel.weight)(
+            position, field2d, neighbors.indptr, neighbors.indices, target, include, re,
+            2.0 * dim / (n0 * lam), out)
         return out.reshape(field.shape)
 
     def matrix(self, position, neighbors, unknown, dirichlet, re, n0, lam, kernel):
         dim = position.shape[1]
         rows = np.flatnonzero(unknown >= 0)
-        return laplacian_matrix_loop(position, neighbors.indptr, neighbors.indices, rows,
-                                     unknown, dirichlet, re, 2.0 * dim / (n0 * lam),
-                                     2.0 * dim / lam, kernel.weight)
+        return specialise(laplacian_matrix_loop, kernel.weight)(
+            position, neighbors.indptr, neighbors.indices, rows, unknown, dirichlet, re,
+            2.0 * dim / (n0 * lam), 2.0 * dim / lam)

@@ -1,0 +1,136 @@
+"""Plots of a run folder: probe pressure histories, elevations, particle snapshots by pressure.
+
+Everything is read back from the folder (manifest, probes.csv, snapshots), so ``particleflow
+plot RUNDIR`` redraws a finished or interrupted run. Figures are made with matplotlib's
+object API (no pyplot global state) and written atomically into ``plots/``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import xml.etree.ElementTree as ElementTree
+from pathlib import Path
+
+import meshio
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from .atomic import temporary_sibling
+from .probe_table import read_probes
+
+SNAPSHOT_PANELS = 6
+
+
+def _save(figure: Figure, target: Path) -> Path:
+    FigureCanvasAgg(figure)
+    tmp = temporary_sibling(target)
+    figure.savefig(tmp, format="png", dpi=110)
+    os.replace(tmp, target)
+    return target
+
+
+def _probe_columns(manifest: dict, kind: str) -> list[str]:
+    return [p["name"] for p in manifest["case"]["probes"] if p["type"] == kind]
+
+
+def pressure_histories(folder: Path, manifest: dict, table: dict) -> Path | None:
+    names = _probe_columns(manifest, "pressure")
+    if not names:
+        return None
+    figure = Figure(figsize=(8.0, 1.9 * len(names) + 0.8), layout="constrained")
+    axes = figure.subplots(len(names), 1, sharex=True, squeeze=False)[:, 0]
+    for ax, name in zip(axes, names):
+        ax.plot(table["time"], table[name] / 1e3, lw=0.6, color="tab:blue")
+        ax.set_ylabel(f"{name} (kPa)")
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("t (s)")
+    axes[0].set_title(f"{manifest['case']['case']['name']}: pressure at the probes")
+    return _save(figure, folder / "plots" / "pressure.png")
+
+
+def elevation_histories(folder: Path, manifest: dict, table: dict) -> Path | None:
+    names = _probe_columns(manifest, "elevation")
+    if not names:
+        return None
+    figure = Figure(figsize=(8.0, 3.2), layout="constrained")
+    ax = figure.subplots()
+    for name in names:
+        ax.plot(table["time"], table[name], lw=0.8, label=name)
+    tank = manifest["case"]["geometry"]["tank"]
+    if tank["fill_depth"] > 0:
+        ax.axhline(tank["fill_depth"], color="k", lw=0.5, ls="--", label="still water")
+    if tank["roof"]:
+        ax.axhline(tank["height"], color="tab:red", lw=0.8, label="roof")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("elevation in the tank frame (m)")
+    ax.legend(loc="upper right", fontsize=8)
+    ax.grid(alpha=0.3)
+    return _save(figure, folder / "plots" / "elevation.png")
+
+
+def snapshot_index(folder: Path) -> list[tuple[float, Path]]:
+    index = folder / "snapshots.pvd"
+    if not index.exists():
+        return []
+    root = ElementTree.parse(index).getroot()
+    return [(float(d.get("timestep")), folder / d.get("file")) for d in root.iter("DataSet")]
+
+
+def chosen_snapshots(entries, times) -> list[tuple[float, Path]]:
+    """The snapshot nearest each requested time, or evenly spaced ones when none are asked."""
+    if not entries:
+        return []
+    stamps = np.array([t for t, _ in entries])
+    if times:
+        picks = [int(np.argmin(np.abs(stamps - t))) for t in times]
+    else:
+        picks = np.linspace(0, len(entries) - 1, min(SNAPSHOT_PANELS, len(entries))).round()
+    return [entries[int(k)] for k in dict.fromkeys(int(k) for k in picks)]
+
+
+def particle_snapshots(folder: Path, manifest: dict, times=()) -> Path | None:
+    picked = chosen_snapshots(snapshot_index(folder), list(times))
+    if not picked:
+        return None
+    meshes = [(t, meshio.read(path)) for t, path in picked]
+    top = max(np.percentile(m.point_data["pressure"], 99.5) for _, m in meshes) / 1e3 or 1.0
+    columns = min(3, len(meshes))
+    rows = -(-len(meshes) // columns)
+    figure = Figure(figsize=(4.2 * columns, 2.9 * rows + 0.6), layout="constrained")
+    axes = np.atleast_1d(figure.subplots(rows, columns, squeeze=False)).ravel()
+    spacing = manifest["case"]["case"]["spacing"]
+    for ax, (t, mesh) in zip(axes, meshes):
+        points, kind = mesh.points[:, :2], mesh.point_data["kind"]
+        fluid = kind == 0
+        size = max(0.3, 2.5e3 * spacing) ** 2 / columns
+        ax.scatter(points[~fluid, 0], points[~fluid, 1], s=size, c="0.6", marker="s",
+                   linewidths=0)
+        image = ax.scatter(points[fluid, 0], points[fluid, 1], s=size,
+                           c=mesh.point_data["pressure"][fluid] / 1e3, cmap="jet", vmin=0.0,
+                           vmax=top, linewidths=0)
+        ax.set_aspect("equal")
+        ax.set_title(f"t = {t:.3f} s", fontsize=9)
+        ax.tick_params(labelsize=7)
+    for ax in axes[len(meshes):]:
+        ax.set_visible(False)
+    figure.colorbar(image, ax=axes[: len(meshes)].tolist(), label="pressure (kPa)", shrink=0.8)
+    return _save(figure, folder / "plots" / "snapshots.png")
+
+
+def plot_run(folder: str | Path, times=None) -> list[Path]:
+    """Draw every plot the run folder has data for; returns the files written."""
+    folder = Path(folder)
+    manifest_path = folder / "manifest.json"
+    if not manifest_path.exists():
+        raise FileNotFoundError(f"{folder} holds no run (no manifest.json)")
+    manifest = json.loads(manifest_path.read_text())
+    (folder / "plots").mkdir(exist_ok=True)
+    table = read_probes(folder)
+    if times is None:
+        times = manifest["case"]["output"].get("plot_times", [])
+    made = [pressure_histories(folder, manifest, table),
+            elevation_histories(folder, manifest, table),
+            particle_snapshots(folder, manifest, times)]
+    return [path for path in made if path is not None]

@@ -1,0 +1,56 @@
+"""Kernel-specialised loops: same numbers as the template, and cached across processes."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numba as nb
+import numpy as np
+
+from particleflow.core.loops import number_density_loop
+from particleflow.core.neighbors import find_neighbors
+from particleflow.core.specialise import specialise
+
+from conftest import component, lattice
+
+
+def test_specialised_loop_matches_the_template_for_every_kernel():
+    points = lattice(8, 0.01) + 0.001 * np.random.default_rng(3).standard_normal((64, 2))
+    neighbors = find_neighbors(points, 0.021)
+    for name in ("nonsingular", "koshizuka"):
+        weight = component("kernel", name).weight
+        direct = number_density_loop(points, neighbors.indptr, neighbors.indices, 0.021, weight,
+                                     np.empty(len(points)))
+        bound = specialise(number_density_loop, weight)(points, neighbors.indptr,
+                                                        neighbors.indices, 0.021,
+                                                        np.empty(len(points)))
+        assert np.array_equal(direct, bound)
+
+
+def test_a_weight_that_cannot_be_imported_is_bound_in_python():
+    @nb.njit
+    def flat(r, re):
+        return 1.0 if r < re else 0.0
+
+    points = lattice(4, 0.01)
+    neighbors = find_neighbors(points, 0.015)
+    out = specialise(number_density_loop, flat)(points, neighbors.indptr, neighbors.indices,
+                                                0.015, np.empty(16))
+    assert np.array_equal(out, np.diff(neighbors.indptr).astype(float))
+
+
+def test_a_new_process_loads_the_loop_from_the_cache():
+    script = (
+        "import numpy as np\n"
+        "from particleflow.core.loops import number_density\n"
+        "from particleflow.core.neighbors import find_neighbors\n"
+        "from particleflow.core.specialise import _MEMO\n"
+        "from particleflow.models.kernel.nonsingular import NonsingularKernel\n"
+        "p = np.random.default_rng(0).random((50, 2))\n"
+        "number_density(p, find_neighbors(p, 0.2), 0.2, NonsingularKernel())\n"
+        "(loop,) = _MEMO.values()\n"
+        "print(sum(loop.stats.cache_hits.values()), len(loop.stats.cache_misses))\n")
+    runs = [subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                           check=True).stdout.split() for _ in range(2)]
+    assert runs[1] == ["1", "0"], runs
