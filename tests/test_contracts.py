@@ -128,6 +128,18 @@ def test_boundary_fluid_carries_pressure_and_layers_fill_the_radius(name):
     assert walls >= 1 and walls + dummies + 1 > 3.1
 
 
+@pytest.mark.parametrize("name", registered("boundary"))
+def test_boundary_dries_only_wall_particles_and_keeps_a_full_one_wet(name):
+    boundary = component("boundary", name)
+    kind = np.array([FLUID, WALL, WALL, DUMMY, FLUID], dtype=np.int8)
+    n0 = 10.0
+    number_density = np.array([2.0, 2.0, 11.0, 2.0, 11.0])  # starved and compressed alike
+    dry = np.asarray(boundary.dry(number_density, n0, kind))
+    assert dry.dtype == np.bool_ and dry.shape == kind.shape
+    assert not dry[[0, 3, 4]].any()      # fluid is the free-surface model's, dummies never
+    assert dry[1] and not dry[2]         # a wall with no fluid against it is dry; a full one wet
+
+
 @pytest.mark.parametrize("name", registered("collision"))
 def test_collision_keeps_separated_pairs_and_never_brings_pairs_closer(name):
     points = np.array([[0.0, 0.0], [0.3 * SPACING, 0.0], [5 * SPACING, 0.0], [6 * SPACING, 0.0]])

@@ -141,6 +141,14 @@ class Boundary(Component):
     def layers(self, spacing: float, radii: dict[str, float]) -> tuple[int, int]:
         """(wall layers, dummy layers) needed for full neighbourhoods next to a wall."""
 
+    @abstractmethod
+    def dry(self, number_density: np.ndarray, n0: float, kind: np.ndarray) -> np.ndarray:
+        """Mask of the wall particles that take P = 0 (no fluid to push against them).
+
+        The free-surface model decides for fluid particles only: its tests are built for fluid
+        neighbourhoods, and a wall particle with fluid pressed against it looks one-sided too.
+        """
+
 
 class Collision(Component):
     """Correction of the velocities of pairs that come too close (in place)."""

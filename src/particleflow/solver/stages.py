@@ -69,7 +69,10 @@ def surface(sim) -> None:
     inputs = SurfaceInputs(state.position, state.number_density, sim.neighbors, state.kind,
                            sim.settings.radii["number_density"], sim.n0["number_density"],
                            sim.kernel, sim.surface_vector_norm)
-    state.surface = np.asarray(sim.free_surface.detect(inputs), dtype=np.bool_)
+    fluid_surface = np.asarray(sim.free_surface.detect(inputs), dtype=np.bool_) & sim.fluid
+    dry_walls = np.asarray(sim.boundary.dry(state.number_density, sim.n0["number_density"],
+                                            state.kind), dtype=np.bool_)
+    state.surface = fluid_surface | dry_walls
 
 
 def _assemble(sim, dirichlet):

@@ -3,7 +3,8 @@
 import math
 
 from ...core.interfaces import Boundary
-from ...core.state import DUMMY
+from ...core.params import Param
+from ...core.state import DUMMY, WALL
 
 
 class WallDummyBoundary(Boundary):
@@ -12,6 +13,12 @@ class WallDummyBoundary(Boundary):
 
     name = "wall-dummy"
     reference = "Koshizuka, Nobe & Oka 1998"
+    params = {"dry_ratio": Param(0.97, "a wall particle whose number density is below this "
+                                       "times n0 is dry (P = 0)", low=0.0, high=1.0)}
+
+    def dry(self, number_density, n0, kind):
+        # wet wall particles have fluid where the missing lattice neighbours would be
+        return (kind == WALL) & (number_density < self.dry_ratio * n0)
 
     def carries_pressure(self, kind):
         return kind != DUMMY

@@ -2,7 +2,7 @@
 
 from ...core.interfaces import FreeSurface
 from ...core.params import Param
-from ...core.state import DUMMY
+from ...core.state import FLUID
 from .vector_f import surface_vector_norms
 
 
@@ -30,4 +30,4 @@ class CombinedSurface(FreeSurface):
         norms = surface_vector_norms(inputs)
         surface = (ratio < self.beta_low) | (doubtful &
                                              (norms > self.alpha_ratio * inputs.reference_vector_norm))
-        return surface & (inputs.kind != DUMMY)
+        return surface & (inputs.kind == FLUID)

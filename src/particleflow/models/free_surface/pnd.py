@@ -2,7 +2,7 @@
 
 from ...core.interfaces import FreeSurface
 from ...core.params import Param
-from ...core.state import DUMMY
+from ...core.state import FLUID
 
 
 class NumberDensitySurface(FreeSurface):
@@ -13,4 +13,4 @@ class NumberDensitySurface(FreeSurface):
     params = {"beta": Param(0.97, "threshold n*/n0", low=0.0, low_open=True, high=1.0)}
 
     def detect(self, inputs):
-        return (inputs.number_density < self.beta * inputs.n0) & (inputs.kind != DUMMY)
+        return (inputs.number_density < self.beta * inputs.n0) & (inputs.kind == FLUID)

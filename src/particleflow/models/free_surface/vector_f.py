@@ -5,7 +5,7 @@ import numpy as np
 
 from ...core.interfaces import FreeSurface
 from ...core.params import Param
-from ...core.state import DUMMY
+from ...core.state import FLUID
 from ...core.loops import squared_distance
 from ...core.specialise import specialise
 
@@ -52,4 +52,4 @@ class VectorFSurface(FreeSurface):
 
     def detect(self, inputs):
         norms = surface_vector_norms(inputs)
-        return (norms > self.alpha_ratio * inputs.reference_vector_norm) & (inputs.kind != DUMMY)
+        return (norms > self.alpha_ratio * inputs.reference_vector_norm) & (inputs.kind == FLUID)
