@@ -29,10 +29,14 @@ class PressureProbe:
         self.position = np.asarray(position, dtype=np.float64)
         self.radius = radius
 
+    def point(self, simulation) -> np.ndarray:
+        """Where the probe is now: its tank-frame point carried by the tank's motion."""
+        here, _ = simulation.motion.rigid_transform(simulation.state.time, self.position[None, :])
+        return here[0]
+
     def read(self, simulation) -> float:
         state = simulation.state
-        here, _ = simulation.motion.rigid_transform(state.time, self.position[None, :])
-        distance = np.linalg.norm(state.position - here[0], axis=1)
+        distance = np.linalg.norm(state.position - self.point(simulation), axis=1)
         weight = np.where(simulation.carries & (distance < self.radius),
                           1.0 - distance / self.radius, 0.0)
         total = weight.sum()

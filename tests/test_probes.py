@@ -1,0 +1,66 @@
+"""Probes: the wall-pressure average reads a hydrostatic field, and probes move with the tank."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from particleflow.core.state import FLUID
+from particleflow.io.case_file import build_simulation, load_case
+
+from cases import EXAMPLES
+
+RHO, G = 1000.0, 9.81
+
+
+@pytest.fixture(scope="module")
+def coarse_sloshing():
+    return load_case(EXAMPLES / "sloshing_coarse.toml", ["output.snapshots=false"])
+
+
+def hydrostatic(sim, depth):
+    """rho g (d - z) on every pressure-carrying particle, in the tank frame; 0 above water."""
+    z = sim.motion.to_tank_frame(sim.state.time, sim.state.position)[:, 1]
+    return np.where(sim.carries, RHO * G * np.maximum(depth - z, 0.0), 0.0)
+
+
+@pytest.mark.parametrize("name", ["P1", "P2"])
+def test_wall_probe_reads_a_hydrostatic_field_within_3_percent(coarse_sloshing, name):
+    sim = build_simulation(coarse_sloshing)
+    depth = coarse_sloshing.values["geometry"]["tank"]["fill_depth"]
+    sim.state.pressure = hydrostatic(sim, depth)
+    probe = next(p for p in sim.probes if p.name == name)
+    expected = RHO * G * (depth - probe.position[1])
+    assert probe.read(sim) == pytest.approx(expected, rel=0.03)
+
+
+def test_probes_move_with_the_tank(coarse_sloshing):
+    sim = build_simulation(coarse_sloshing)
+    depth = coarse_sloshing.values["geometry"]["tank"]["fill_depth"]
+    sim.state.pressure = hydrostatic(sim, depth)
+    at_rest = {p.name: p.read(sim) for p in sim.probes}
+    # carry every particle with the tank to t = 0.3 s, as a rigid body
+    sim.state.time = 0.3
+    sim.state.position, _ = sim.motion.rigid_transform(0.3, sim.state.reference_position)
+    sim.state.pressure = hydrostatic(sim, depth)
+    shift = 0.02 * (1 - np.cos(5.39 * 0.3))
+    assert shift > 0.5 * sim.settings.spacing
+    for probe in sim.probes:
+        if probe.kind == "pressure":
+            assert np.allclose(probe.point(sim), probe.position + [shift, 0.0])
+    moved = {p.name: p.read(sim) for p in sim.probes}
+    for name, value in at_rest.items():
+        assert moved[name] == pytest.approx(value, rel=1e-9, abs=1e-9), name
+
+
+def test_elevation_gauge_reads_the_fill_depth_at_rest_and_in_the_tank_frame(coarse_sloshing):
+    sim = build_simulation(coarse_sloshing)
+    depth = coarse_sloshing.values["geometry"]["tank"]["fill_depth"]
+    gauges = [p for p in sim.probes if p.kind == "elevation"]
+    assert gauges and all(g.read(sim) == pytest.approx(depth) for g in gauges)
+    fluid = sim.state.kind == FLUID
+    sim.state.time = 0.3
+    sim.state.position, _ = sim.motion.rigid_transform(0.3, sim.state.reference_position)
+    assert all(g.read(sim) == pytest.approx(depth) for g in gauges)
+    sim.state.position[fluid & (sim.state.position[:, 1] > 0.2), 1] += 0.01  # raise the top
+    assert all(g.read(sim) == pytest.approx(depth + 0.01) for g in gauges)

@@ -1,0 +1,44 @@
+"""How fast noise grows in still water: mean and largest fluid speed against time.
+
+    python tools/still_water_growth.py examples/sloshing_coarse.toml --set motion.amplitude=0 \\
+        --set time.end=0.3
+
+Still water should stay at rest (speeds of mm/s from the start-up); docs/validation.md records
+what it does instead.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from particleflow.core.state import FLUID
+from particleflow.io.case_file import build_simulation, load_case
+from particleflow.solver.simulation import single_threaded_blas
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("case")
+    parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE")
+    parser.add_argument("--every", type=float, default=0.02, help="report interval, s")
+    args = parser.parse_args(argv)
+    sim = build_simulation(load_case(args.case, args.set))
+    fluid = sim.state.kind == FLUID
+    print(f"{'t (s)':>8}{'mean |u| (m/s)':>16}{'max |u| (m/s)':>15}{'max n/n0':>10}")
+    next_report = args.every
+    with single_threaded_blas():
+        while not sim.finished:
+            sim.step()
+            if sim.state.time >= next_report - 1e-9:
+                next_report += args.every
+                speed = np.linalg.norm(sim.state.velocity[fluid], axis=1)
+                density = sim.state.number_density[fluid] / sim.n0["number_density"]
+                print(f"{sim.state.time:8.3f}{speed.mean():16.4f}{speed.max():15.3f}"
+                      f"{density.max():10.3f}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
