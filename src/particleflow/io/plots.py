@@ -83,6 +83,8 @@ def chosen_snapshots(entries, times) -> list[tuple[float, Path]]:
     if not entries:
         return []
     stamps = np.array([t for t, _ in entries])
+    # asked-for times the run did not reach (a shortened run) fall back to an even spread
+    times = [t for t in times if stamps[0] - 1e-9 <= t <= stamps[-1] + 1e-9]
     if times:
         picks = [int(np.argmin(np.abs(stamps - t))) for t in times]
     else:
@@ -101,10 +103,12 @@ def particle_snapshots(folder: Path, manifest: dict, times=()) -> Path | None:
     figure = Figure(figsize=(4.2 * columns, 2.9 * rows + 0.6), layout="constrained")
     axes = np.atleast_1d(figure.subplots(rows, columns, squeeze=False)).ravel()
     spacing = manifest["case"]["case"]["spacing"]
+    panel_points = 72.0 * 4.2 * 0.75  # drawn width of one panel, in points
     for ax, (t, mesh) in zip(axes, meshes):
         points, kind = mesh.points[:, :2], mesh.point_data["kind"]
         fluid = kind == 0
-        size = max(0.3, 2.5e3 * spacing) ** 2 / columns
+        span = np.ptp(points[~fluid, 0]) if (~fluid).any() else np.ptp(points[:, 0]) or 1.0
+        size = (0.9 * spacing / span * panel_points) ** 2  # marker area in points^2
         ax.scatter(points[~fluid, 0], points[~fluid, 1], s=size, c="0.6", marker="s",
                    linewidths=0)
         image = ax.scatter(points[fluid, 0], points[fluid, 1], s=size,
