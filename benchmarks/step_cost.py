@@ -2,6 +2,7 @@
 
     python benchmarks/step_cost.py                # dam break, ~13,400 particles
     python benchmarks/step_cost.py --steps 500 --warmup 10
+    python benchmarks/step_cost.py --case sloshing  # the paper's case, 14,386 particles
 
 The dam break is the one PolyMPS is timed on: tank 1.608 m x 0.6 m inner (1.61 m rounded down to
 a whole number of spacings), water 0.6 m x 0.3 m at the left wall, l0 = 0.004 m, dt = 2e-4 s,
@@ -19,8 +20,9 @@ import platform
 import statistics
 import sys
 import time
+from pathlib import Path
 
-from particleflow.io.case_file import build_simulation, case_from_text
+from particleflow.io.case_file import build_simulation, case_from_text, load_case
 from particleflow.solver.simulation import single_threaded_blas
 
 DAM_BREAK = """
@@ -42,7 +44,10 @@ origin = [0.0, 0.0]
 size = [0.6, 0.3]
 """
 
-CASES = {"dam_break": DAM_BREAK}
+#: the paper's sloshing case exactly as examples/sloshing.toml gives it (l0 = 4 mm, dt = 1e-4 s)
+SLOSHING = Path(__file__).resolve().parents[1] / "examples" / "sloshing.toml"
+
+CASES = {"dam_break": DAM_BREAK, "sloshing": SLOSHING}
 
 #: the issue's stage names, and the pipeline entries that make each up
 GROUPS = {
@@ -66,7 +71,9 @@ def main(argv=None) -> int:
     parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
                         help="case override, e.g. components.linear_solver.type=cg")
     args = parser.parse_args(argv)
-    case = case_from_text(CASES[args.case], args.set)
+    source = CASES[args.case]
+    case = (load_case(source, args.set) if isinstance(source, Path)
+            else case_from_text(source, args.set))
     sim = build_simulation(case)
     rows: list[dict[str, float]] = []
     iterations: list[int] = []

@@ -16,9 +16,50 @@ dam break).
 
 from __future__ import annotations
 
+import numba as nb
 import numpy as np
 
 from ..core.state import FLUID
+
+
+@nb.njit(cache=True)
+def weighted_average(position, values, include, point, radius):
+    """sum w P / sum w with w = 1 - r/radius over the included particles within radius."""
+    total = 0.0
+    weights = 0.0
+    for i in range(position.shape[0]):
+        if not include[i]:
+            continue
+        r2 = 0.0
+        for d in range(position.shape[1]):
+            delta = position[i, d] - point[d]
+            r2 += delta * delta
+        if r2 < radius * radius:
+            w = 1.0 - np.sqrt(r2) / radius
+            total += w * values[i]
+            weights += w
+    return total / weights if weights > 0.0 else np.nan
+
+
+@nb.njit(cache=True)
+def column_top(position, include, origin, axes, x, half_width):
+    """Highest tank-frame height among included particles within half_width of tank-frame x.
+
+    Tank-frame coordinates are (p - origin) . axes[:, k]; returns -inf when the column is empty.
+    """
+    top = -np.inf
+    for i in range(position.shape[0]):
+        if not include[i]:
+            continue
+        across = 0.0
+        up = 0.0
+        for d in range(position.shape[1]):
+            delta = position[i, d] - origin[d]
+            across += delta * axes[d, 0]
+            up += delta * axes[d, 1]
+        if abs(across - x) <= half_width and up > top:
+            top = up
+    return top
 
 
 class PressureProbe:
@@ -36,11 +77,8 @@ class PressureProbe:
 
     def read(self, simulation) -> float:
         state = simulation.state
-        distance = np.linalg.norm(state.position - self.point(simulation), axis=1)
-        weight = np.where(simulation.carries & (distance < self.radius),
-                          1.0 - distance / self.radius, 0.0)
-        total = weight.sum()
-        return float(weight @ state.pressure / total) if total > 0 else float("nan")
+        return float(weighted_average(state.position, state.pressure, simulation.carries,
+                                      self.point(simulation), self.radius))
 
 
 class ElevationProbe:
@@ -54,9 +92,14 @@ class ElevationProbe:
 
     def read(self, simulation) -> float:
         state = simulation.state
-        fluid = simulation.motion.to_tank_frame(state.time, state.position[simulation.fluid])
-        near = np.abs(fluid[:, 0] - self.x) <= 0.5 * self.window
-        return float(fluid[near, 1].max() + 0.5 * self.spacing) if near.any() else 0.0
+        dim = state.position.shape[1]
+        # the tank frame's origin and axes now, from the rigid map of the origin and unit points
+        basis, _ = simulation.motion.rigid_transform(state.time,
+                                                     np.vstack([np.zeros(dim), np.eye(dim)]))
+        axes = (basis[1:] - basis[0]).T
+        top = column_top(state.position, simulation.fluid, basis[0], axes, self.x,
+                         0.5 * self.window)
+        return float(top + 0.5 * self.spacing) if np.isfinite(top) else 0.0
 
 
 class ExtentProbe:
