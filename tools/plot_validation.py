@@ -34,8 +34,12 @@ def _save(figure: Figure, out: str) -> None:
     print(f"wrote {out}")
 
 
-def _reference(name: str) -> np.ndarray:
-    return np.genfromtxt(DATA / name, delimiter=",", comments="#", skip_header=0, names=True)
+def _reference(name: str) -> dict[str, np.ndarray]:
+    """A reference CSV: '#' comment lines, then a header line, then numbers."""
+    lines = [line for line in (DATA / name).read_text().splitlines()
+             if line.strip() and not line.startswith("#")]
+    values = np.loadtxt(lines[1:], delimiter=",", ndmin=2)
+    return {key.strip(): values[:, k] for k, key in enumerate(lines[0].split(","))}
 
 
 def dam_break(args) -> None:

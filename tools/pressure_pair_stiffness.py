@@ -27,6 +27,18 @@ def koshizuka(r, re):
     return np.where(r < re, re / r - 1.0, 0.0)
 
 
+def wendland(r, re):
+    q = np.minimum(r / re, 1.0)
+    return np.where(r < re, (1 - q) ** 4 * (1 + 4 * q), 0.0)
+
+
+def wendland_slope(r, re):
+    """w = -r W'(r) of Wendland C2 (support re), up to a factor: the weight for which eq. 4's
+    pair force is the SPH pressure force of that kernel."""
+    q = np.minimum(r / re, 1.0)
+    return np.where(r < re, 20 * q * q * (1 - q) ** 3, 0.0)
+
+
 def softest_mode(kernel, re: float, samples: int = 41):
     reach = int(np.ceil(re))
     points = np.array([(i, j) for i in range(-reach, reach + 1) for j in range(-reach, reach + 1)
@@ -52,11 +64,12 @@ def softest_mode(kernel, re: float, samples: int = 41):
 
 
 def main() -> None:
-    print(f"{'kernel':<12}{'re/l0':>6}{'min eigenvalue of K':>22}{'at k l0':>18}")
-    for name, kernel in (("nonsingular", nonsingular), ("koshizuka", koshizuka)):
+    print(f"{'kernel':<16}{'re/l0':>6}{'min eigenvalue of K':>22}{'at k l0':>18}")
+    for name, kernel in (("nonsingular", nonsingular), ("koshizuka", koshizuka),
+                         ("wendland", wendland), ("-r W' wendland", wendland_slope)):
         for re in (1.6, 2.1, 2.5, 3.1, 4.0):
             worst, (kx, ky) = softest_mode(kernel, re)
-            print(f"{name:<12}{re:>6.1f}{worst:>22.3f}{f'({kx:.2f}, {ky:.2f})':>18}")
+            print(f"{name:<16}{re:>6.1f}{worst:>22.3f}{f'({kx:.2f}, {ky:.2f})':>18}")
 
 
 if __name__ == "__main__":

@@ -114,6 +114,11 @@ def particle_snapshots(folder: Path, manifest: dict, times=()) -> Path | None:
         image = ax.scatter(points[fluid, 0], points[fluid, 1], s=size,
                            c=mesh.point_data["pressure"][fluid] / 1e3, cmap="jet", vmin=0.0,
                            vmax=top, linewidths=0)
+        if (~fluid).any():  # frame the tank: a particle thrown out must not rescale the panel
+            low, high = points[~fluid].min(axis=0), points[~fluid].max(axis=0)
+            margin = 2 * spacing
+            ax.set_xlim(low[0] - margin, high[0] + margin)
+            ax.set_ylim(low[1] - margin, high[1] + margin)
         ax.set_aspect("equal")
         ax.set_title(f"t = {t:.3f} s", fontsize=9)
         ax.tick_params(labelsize=7)

@@ -50,7 +50,11 @@ def explicit(sim) -> None:
 
 
 def neighbors(sim) -> None:
-    sim.neighbors = find_neighbors(sim.state.position, sim.settings.search_radius)
+    try:
+        sim.neighbors = find_neighbors(sim.state.position, sim.settings.search_radius)
+    except ValueError as error:  # particles thrown far out of the tank: the run has blown up
+        raise SimulationError(f"step {sim.state.step + 1} (t = {sim.state.time:.6g} s): "
+                              f"{error}") from None
 
 
 def collision(sim) -> None:
