@@ -28,6 +28,15 @@ def test_run_writes_a_run_folder_and_shows_progress(tmp_path):
     assert manifest["steps"] == 40
     again = particleflow("run", str(case), "--out", str(out))
     assert again.returncode == 2 and "--overwrite" in again.stderr
+    # plots are drawn at the end of the run and redrawn on request
+    assert (out / "plots" / "pressure.png").exists()
+    (out / "plots" / "pressure.png").unlink()
+    drawn = particleflow("plot", str(out), "--times", "0.01")
+    assert drawn.returncode == 0, drawn.stderr
+    assert "pressure.png" in drawn.stdout and (out / "plots" / "pressure.png").exists()
+    missing = particleflow("plot", str(tmp_path / "nowhere"))
+    assert missing.returncode == 2 and "no manifest.json" in missing.stderr
+    assert "Traceback" not in missing.stderr
 
 
 def test_plugins_lists_every_family_name_parameter_and_provider():
