@@ -92,12 +92,8 @@ class ElevationProbe:
 
     def read(self, simulation) -> float:
         state = simulation.state
-        dim = state.position.shape[1]
-        # the tank frame's origin and axes now, from the rigid map of the origin and unit points
-        basis, _ = simulation.motion.rigid_transform(state.time,
-                                                     np.vstack([np.zeros(dim), np.eye(dim)]))
-        axes = (basis[1:] - basis[0]).T
-        top = column_top(state.position, simulation.fluid, basis[0], axes, self.x,
+        origin, axes = simulation.motion.frame(state.time, state.position.shape[1])
+        top = column_top(state.position, simulation.fluid, origin, axes, self.x,
                          0.5 * self.window)
         return float(top + 0.5 * self.spacing) if np.isfinite(top) else 0.0
 

@@ -187,17 +187,15 @@ class Motion(Component):
     def rigid_transform(self, t: float, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Positions and velocities at time t of points given at their t = 0 positions."""
 
-    def to_tank_frame(self, t: float, points: np.ndarray) -> np.ndarray:
-        """Where points seen at time t were at t = 0 (inverse of the rigid map).
+    def frame(self, t: float, dim: int) -> tuple[np.ndarray, np.ndarray]:
+        """The rigid map x = R p + c at time t as (c, R), read off the images of the origin and
+        the unit vectors, so any rigid motion gets it (and its inverse) without writing one."""
+        images, _ = self.rigid_transform(t, np.vstack([np.zeros(dim), np.eye(dim)]))
+        return images[0], (images[1:] - images[0]).T
 
-        The map x = R p + c is read off the images of the origin and the unit vectors, so any
-        rigid motion gets its inverse without writing one.
-        """
-        dim = points.shape[1]
-        basis = np.vstack([np.zeros(dim), np.eye(dim)])
-        images, _ = self.rigid_transform(t, basis)
-        shift = images[0]
-        rotation = (images[1:] - shift).T
+    def to_tank_frame(self, t: float, points: np.ndarray) -> np.ndarray:
+        """Where points seen at time t were at t = 0 (the inverse of the rigid map)."""
+        shift, rotation = self.frame(t, points.shape[1])
         return (points - shift) @ rotation
 
 
