@@ -45,14 +45,19 @@ def test_kernel_contract(name, re, fractions):
     assert kernel(np.array([re]), re)[0] == 0.0
 
 
-@pytest.mark.parametrize("name", registered("gradient"))
-def test_gradient_of_a_constant_vanishes_inside_a_lattice(name):
+def _regular_lattice():
+    """A 12 x 12 lattice with the paper's kernel at re = 2.1 l0, and its interior mask."""
     kernel = component("kernel", "nonsingular")
     points = lattice(12, SPACING)
     re = 2.1 * SPACING
     neighbors = find_neighbors(points, re)
     n0 = reference_number_density(kernel, 2, SPACING, re)
-    inside = interior(points, SPACING, re)
+    return kernel, points, re, neighbors, n0, interior(points, SPACING, re)
+
+
+@pytest.mark.parametrize("name", registered("gradient"))
+def test_gradient_of_a_constant_vanishes_inside_a_lattice(name):
+    kernel, points, re, neighbors, n0, inside = _regular_lattice()
     out = component("gradient", name).apply(points, np.full(len(points), 5.0), neighbors, inside,
                                             np.ones(len(points), bool), re, n0, kernel)
     assert out.shape == points.shape
@@ -62,12 +67,7 @@ def test_gradient_of_a_constant_vanishes_inside_a_lattice(name):
 
 @pytest.mark.parametrize("name", registered("divergence"))
 def test_divergence_of_a_linear_velocity_on_a_lattice(name):
-    kernel = component("kernel", "nonsingular")
-    points = lattice(12, SPACING)
-    re = 2.1 * SPACING
-    neighbors = find_neighbors(points, re)
-    n0 = reference_number_density(kernel, 2, SPACING, re)
-    inside = interior(points, SPACING, re)
+    kernel, points, re, neighbors, n0, inside = _regular_lattice()
     velocity = points @ np.array([[0.7, 0.2], [-0.4, 1.5]])  # div = 0.7 + 1.5
     out = component("divergence", name).apply(points, velocity, neighbors, inside, re, n0, kernel)
     assert np.allclose(out[inside], 2.2, rtol=1e-10)

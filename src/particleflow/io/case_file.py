@@ -266,7 +266,7 @@ def _geometry(raw: Any, spacing: float) -> dict:
     return {"tank": tank, "blocks": blocks}
 
 
-def _baffles(raw: Any, tank: dict, spacing: float) -> dict | None:
+def _baffles(raw: Any, tank: dict, spacing: float) -> dict:
     """Resolve h/d, w/L or metres into one placement, refusing plates that do not fit."""
     from ..cases.geometry import baffle_rows
 
