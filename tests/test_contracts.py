@@ -58,8 +58,10 @@ def _regular_lattice():
 @pytest.mark.parametrize("name", registered("gradient"))
 def test_gradient_of_a_constant_vanishes_inside_a_lattice(name):
     kernel, points, re, neighbors, n0, inside = _regular_lattice()
-    out = component("gradient", name).apply(points, np.full(len(points), 5.0), neighbors, inside,
-                                            np.ones(len(points), bool), re, n0, kernel)
+    gradient = component("gradient", name)
+    n0 = gradient.reference_density(kernel, 2, SPACING, re)
+    out = gradient.apply(points, np.full(len(points), 5.0), neighbors, inside,
+                         np.ones(len(points), bool), re, n0, kernel)
     assert out.shape == points.shape
     assert np.abs(out[inside]).max() < 1e-8 * 5.0 / SPACING
     assert np.all(out[~inside] == 0.0)

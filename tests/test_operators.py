@@ -40,12 +40,13 @@ def test_gradient_of_a_linear_field(kernel_name, gradient_name, slope, offset, s
     points = lattice(11, spacing, perturbation, seed)
     re = 2.1 * spacing
     neighbors = find_neighbors(points, re)
-    n0 = reference_number_density(kernel, 2, spacing, re)
+    gradient = component("gradient", gradient_name)
+    n0 = gradient.reference_density(kernel, 2, spacing, re)
     inside = interior(points, spacing, re)
     a = np.array(slope)
     field = points @ a + offset * spacing * np.hypot(*a)
-    out = component("gradient", gradient_name).apply(points, field, neighbors, inside,
-                                                     np.ones(len(points), bool), re, n0, kernel)
+    out = gradient.apply(points, field, neighbors, inside, np.ones(len(points), bool), re, n0,
+                         kernel)
     error = np.linalg.norm(out[inside] - a, axis=1)
     scale = np.linalg.norm(a) + np.abs(field[inside]) / spacing
     assert np.all(error <= (FLOOR + GRADIENT_SLOPE * perturbation) * scale + 1e-12)
@@ -78,16 +79,17 @@ def test_laplacian_of_a_quadratic_field(kernel_name, laplacian_name, coefficient
     assert np.all(np.abs(out[inside] - exact) <= (FLOOR + LAPLACIAN_SLOPE * perturbation) * scale + 1e-12)
 
 
+@pytest.mark.parametrize("gradient_name", ["momentum-conserving", "wendland-pair"])
 @settings(max_examples=25, deadline=None)
 @given(pressures=st.lists(st.floats(-1e5, 1e5), min_size=100, max_size=100), **geometry)
-def test_momentum_conserving_gradient_sums_to_zero(pressures, spacing, perturbation, seed):
+def test_pair_form_gradients_sum_to_zero(gradient_name, pressures, spacing, perturbation, seed):
     kernel = component("kernel", "nonsingular")
     points = lattice(10, spacing, perturbation, seed)
     re = 2.1 * spacing
     neighbors = find_neighbors(points, re)
     everyone = np.ones(len(points), bool)
     field = np.array(pressures)
-    out = component("gradient", "momentum-conserving").apply(points, field, neighbors, everyone,
-                                                             everyone, re, 1.0, kernel)
+    out = component("gradient", gradient_name).apply(points, field, neighbors, everyone,
+                                                     everyone, re, 1.0, kernel)
     magnitude = np.abs(out).sum() + 1e-300
     assert np.all(np.abs(out.sum(axis=0)) <= 1e-12 * magnitude)

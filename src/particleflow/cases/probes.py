@@ -108,3 +108,19 @@ class ExtentProbe:
     def read(self, simulation) -> float:
         state = simulation.state
         return float(state.position[state.kind == FLUID, self.axis].max())
+
+
+class CentroidProbe:
+    """The fluid's centre of mass along one tank-frame axis: a whole-tank signal of the sloshing
+    mode, free of the particle-scale noise that a single gauge picks up."""
+
+    kind = "centroid"
+
+    def __init__(self, name: str, axis: int):
+        self.name = name
+        self.axis = axis
+
+    def read(self, simulation) -> float:
+        state = simulation.state
+        points = simulation.motion.to_tank_frame(state.time, state.position[simulation.fluid])
+        return float(points[:, self.axis].mean())

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .component import Component
+from .lattice import reference_number_density
 
 
 class Kernel(Component):
@@ -51,7 +52,11 @@ class Gradient(Component):
 
     @abstractmethod
     def apply(self, position, field, neighbors, target, carries, re, n0, kernel) -> np.ndarray:
-        """Return an (N, D) array."""
+        """Return an (N, D) array; ``n0`` is :meth:`reference_density` at ``re``."""
+
+    def reference_density(self, kernel, dimensions, spacing, re) -> float:
+        """The n0 that eq. 4 divides by: the kernel's, unless the model weighs pairs its own way."""
+        return reference_number_density(kernel, dimensions, spacing, re)
 
 
 class Laplacian(Component):

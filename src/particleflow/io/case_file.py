@@ -108,6 +108,11 @@ PROBES = {
         "type": Param("extent", "probe type", kind=str),
         "axis": Param(0, "0 for x, 1 for y", kind=int, low=0, high=1),
     },
+    "centroid": {
+        "name": Param(REQUIRED, "column name in probes.csv", kind=str),
+        "type": Param("centroid", "probe type", kind=str),
+        "axis": Param(0, "0 for x, 1 for y (tank frame)", kind=int, low=0, high=1),
+    },
 }
 TOP_LEVEL = list(SECTIONS) + ["geometry", "motion", "components", "probes"]
 
@@ -362,7 +367,7 @@ def _probes(raw: Any, values: dict) -> list[dict]:
 def build_simulation(case: Case):
     """The simulation a validated case describes."""
     from ..cases.layout import layout
-    from ..cases.probes import ElevationProbe, ExtentProbe, PressureProbe
+    from ..cases.probes import CentroidProbe, ElevationProbe, ExtentProbe, PressureProbe
     from ..core.state import ParticleState
     from ..solver.settings import Settings
     from ..solver.simulation import Simulation
@@ -389,6 +394,8 @@ def build_simulation(case: Case):
         elif probe["type"] == "elevation":
             probes.append(ElevationProbe(probe["name"], probe["x"], probe["window"] * spacing,
                                          spacing))
+        elif probe["type"] == "centroid":
+            probes.append(CentroidProbe(probe["name"], probe["axis"]))
         else:
             probes.append(ExtentProbe(probe["name"], probe["axis"]))
     return Simulation(state, components, settings, probes)

@@ -10,6 +10,7 @@ from .free_surface.pnd import NumberDensitySurface
 from .free_surface.vector_f import VectorFSurface
 from .gradient.koshizuka import KoshizukaGradient
 from .gradient.momentum_conserving import MomentumConservingGradient
+from .gradient.wendland_pair import WendlandPairGradient
 from .kernel.koshizuka import KoshizukaKernel
 from .kernel.nonsingular import NonsingularKernel
 from .laplacian.koshizuka import KoshizukaLaplacian
@@ -25,7 +26,7 @@ from .source.pnd import NumberDensitySource
 
 BUILTINS = (
     NonsingularKernel, KoshizukaKernel,
-    MomentumConservingGradient, KoshizukaGradient,
+    MomentumConservingGradient, KoshizukaGradient, WendlandPairGradient,
     KoshizukaLaplacian,
     MPSDivergence,
     MixedSource, NumberDensitySource, DivergenceSource,

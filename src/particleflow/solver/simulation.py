@@ -42,6 +42,9 @@ class Simulation:
         s, dim = self.settings, self.settings.dimensions
         self.n0 = {use: reference_number_density(self.kernel, dim, s.spacing, radius)
                    for use, radius in s.radii.items()}
+        # eq. 4's own n0: a gradient may weigh pairs with a function other than the kernel
+        self.n0["pressure_gradient"] = self.gradient.reference_density(
+            self.kernel, dim, s.spacing, s.radii["gradient"])
         self.lam = laplacian_lambda(self.kernel, dim, s.spacing, s.radii["laplacian"])
         self.surface_vector_norm = surface_vector_norm(self.kernel, dim, s.spacing,
                                                        s.radii["number_density"])

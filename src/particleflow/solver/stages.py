@@ -177,7 +177,8 @@ def correction(sim) -> None:
     state, s = sim.state, sim.settings
     fluid = sim.fluid
     gradient = sim.gradient.apply(state.position, state.pressure, sim.neighbors, fluid,
-                                  sim.carries, s.radii["gradient"], sim.n0["gradient"], sim.kernel)
+                                  sim.carries, s.radii["gradient"], sim.n0["pressure_gradient"],
+                                  sim.kernel)
     change = -s.dt / s.density * gradient[fluid]
     state.velocity[fluid] += change
     state.position[fluid] += s.dt * change

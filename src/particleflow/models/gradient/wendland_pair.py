@@ -1,0 +1,56 @@
+"""Eq. 4's momentum-conserving pair form with a weight that keeps a compressed lattice stable.
+
+Eq. 4 pushes every pair apart with a force proportional to (P_i + P_j) w(r)/r. Under pressure
+such a lattice buckles when w is the number-density kernel (eq. 3 or Koshizuka's): the zig-zag
+mode k l0 = (0, pi) has negative stiffness, is divergence-free and leaves n nearly unchanged, so
+neither the projection nor the density term sees it, and still water goes noisy within 0.1 s
+(docs/validation.md, "Still water is unstable"). With w(r) = -r dW/dr of Wendland's C2
+function W the pair force is exactly SPH's symmetric pressure force with a Wendland kernel,
+which is stable under compression (Dehnen & Aly 2012), and the softest mode at re = 2.1 l0 has
+a stiffness 250 times smaller in size (`python tools/pressure_pair_stiffness.py`).
+
+Only the gradient changes: the number density, the free-surface test, the divergence and the
+Laplacian keep the simulation's kernel. The operator stays exact for linear fields on a regular
+lattice because n0 is taken with the same weight (:meth:`reference_density`).
+"""
+
+import numba as nb
+import numpy as np
+
+from ...core.lattice import reference_number_density
+from ...core.specialise import specialise
+from .momentum_conserving import MomentumConservingGradient, momentum_conserving_loop
+
+
+@nb.njit(cache=True, inline="always")
+def wendland_pair_weight(r, re):
+    """w(r) = -r dW/dr = 20 q^2 (1 - q)^3, q = r/re < 1, for W = (1 - q)^4 (1 + 4 q), held at
+    its peak value for q < 2/5 so that the pair force w/r keeps growing as two particles close in."""
+    if r >= re:
+        return 0.0
+    q = max(r / re, 0.4)
+    return 20.0 * q * q * (1.0 - q) ** 3
+
+
+def pair_weight(r, re):
+    """The weight on arrays of distances, for lattice sums (n0, stiffness)."""
+    r = np.asarray(r, dtype=np.float64)
+    return np.vectorize(wendland_pair_weight, otypes=[np.float64])(r, float(re))
+
+
+class WendlandPairGradient(MomentumConservingGradient):
+    """Eq. 4 with the weight -r W'(r) of Wendland C2 (SPH's pressure force); see the module."""
+
+    name = "wendland-pair"
+    reference = ("paper eq. 4 with the weight of Wendland C2 SPH (Wendland 1995; stability: "
+                 "Dehnen & Aly, MNRAS 425 (2012) 1068); docs/validation.md")
+
+    def reference_density(self, kernel, dimensions, spacing, re):
+        return reference_number_density(pair_weight, dimensions, spacing, re)
+
+    def apply(self, position, field, neighbors, target, carries, re, n0, kernel):
+        out = np.empty_like(position)
+        dim = position.shape[1]
+        return specialise(momentum_conserving_loop, wendland_pair_weight)(
+            position, field, neighbors.indptr, neighbors.indices, target, carries, re, dim / n0,
+            out)

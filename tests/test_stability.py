@@ -1,0 +1,42 @@
+"""The lattice-stiffness argument behind the `wendland-pair` gradient (docs/validation.md).
+
+Eq. 4 with the number-density kernel as pair weight makes a compressed square lattice buckle
+(a negative eigenvalue of its stiffness K); the `wendland-pair` weight does not, at the default
+gradient radius of 2.1 l0.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from particleflow.analysis.lattice_stiffness import softest_mode
+from particleflow.models.gradient.wendland_pair import pair_weight
+
+from conftest import component
+
+
+def test_eq4_with_the_paper_kernel_has_a_buckling_mode_at_the_zig_zag():
+    worst, (kx, ky) = softest_mode(component("kernel", "nonsingular"), 2.1, samples=9)
+    assert worst < -0.5
+    assert {round(kx, 2), round(ky, 2)} == {0.0, 3.14}
+
+
+def test_the_wendland_pair_weight_leaves_the_lattice_250_times_stiffer():
+    paper, _ = softest_mode(component("kernel", "nonsingular"), 2.1, samples=41)
+    ours, _ = softest_mode(pair_weight, 2.1, samples=41)
+    assert ours > -0.01
+    assert abs(ours) * 250 < abs(paper)
+
+
+def test_the_wendland_pair_weight_is_minus_r_dW_dr_beyond_its_peak_and_flat_inside():
+    re = 1.0
+    q = np.linspace(0.0, 1.2, 241)
+    w = pair_weight(q, re)
+    wendland = lambda x: (1 - x) ** 4 * (1 + 4 * x)
+    outer = (q >= 0.4) & (q < 1.0)
+    h = 1e-6
+    slope = (wendland(q[outer] + h) - wendland(q[outer] - h)) / (2 * h)
+    assert np.allclose(w[outer], -q[outer] * slope, rtol=1e-6, atol=1e-9)
+    assert np.allclose(w[q < 0.4], w[np.argmin(np.abs(q - 0.4))])
+    assert np.all(w[q >= 1.0] == 0.0)
+    assert np.all(np.diff(w) <= 1e-12)  # so the pair force w/r grows as a pair closes in
