@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from particleflow.core.state import FLUID
-from particleflow.io.case_file import build_simulation, load_case
+from particleflow.io.case_file import build_simulation, case_from_text, load_case
 
 from cases import EXAMPLES
 
@@ -64,3 +64,28 @@ def test_elevation_gauge_reads_the_fill_depth_at_rest_and_in_the_tank_frame(coar
     assert all(g.read(sim) == pytest.approx(depth) for g in gauges)
     sim.state.position[fluid & (sim.state.position[:, 1] > 0.2), 1] += 0.01  # raise the top
     assert all(g.read(sim) == pytest.approx(depth + 0.01) for g in gauges)
+
+
+def test_centroid_probe_reads_the_fluid_centre_in_the_tank_frame():
+    text = (EXAMPLES / "sloshing_coarse.toml").read_text() + """
+[[probes]]
+type = "centroid"
+name = "cx"
+[[probes]]
+type = "centroid"
+name = "cz"
+axis = 1
+"""
+    case = case_from_text(text)
+    sim = build_simulation(case)
+    values = case.values
+    cx, cz = (next(p for p in sim.probes if p.name == name) for name in ("cx", "cz"))
+    width, depth = 0.8, values["geometry"]["tank"]["fill_depth"]
+    assert cx.read(sim) == pytest.approx(width / 2)
+    assert cz.read(sim) == pytest.approx(depth / 2)
+    sim.state.time = 0.3
+    sim.state.position, _ = sim.motion.rigid_transform(0.3, sim.state.reference_position)
+    assert cx.read(sim) == pytest.approx(width / 2)  # the tank moved, the fluid did not in it
+    fluid = sim.state.kind == FLUID
+    sim.state.position[fluid, 0] += 0.004
+    assert cx.read(sim) == pytest.approx(width / 2 + 0.004)

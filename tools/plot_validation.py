@@ -1,12 +1,17 @@
 """Figures and tables of docs/validation.md, made from run folders.
 
     python tools/plot_validation.py dam-break RUNDIR --out docs/figures/dam_break_front.png
-    python tools/plot_validation.py sloshing RUNDIR [RUNDIR ...] --labels A B --out PNG
+    python tools/plot_validation.py sloshing RUNDIR [RUNDIR ...] --labels A B [--smooth 0.01] --out PNG
     python tools/plot_validation.py peaks RUNDIR --omega 5.39
+    python tools/plot_validation.py alternation RUNDIR [--probe P1] [--window 0.5]
+    python tools/plot_validation.py summary RUNDIR [RUNDIR ...] --labels A B [--after 2.33] [--smooth 0.01]
+    python tools/plot_validation.py snapshots RUNDIR [RUNDIR ...] --labels A B --time 5.4 --out PNG
 
 ``peaks`` prints, per excitation period, the largest pressure at each probe and the largest
 elevation at each gauge (a markdown table); ``sloshing`` overlays the probe histories of
-several runs (e.g. two settings, or several resolutions).
+several runs (e.g. two settings, or several resolutions); ``alternation`` prints, per time
+window, the mean pressure at a probe and how much it alternates from step to step (the mean of
+|P_k - (P_{k-1} + P_{k+1})/2| over the window; probes.csv holds every step).
 """
 
 from __future__ import annotations
@@ -67,6 +72,12 @@ def dam_break(args) -> None:
     _save(figure, args.out)
 
 
+def _smoothed(table, name: str, seconds: float) -> np.ndarray:
+    """A probe column averaged over a moving window of ``seconds`` (0: as recorded)."""
+    steps = max(1, int(round(seconds / np.median(np.diff(table["time"])))))
+    return np.convolve(table[name], np.ones(steps) / steps, "same")
+
+
 def sloshing(args) -> None:
     labels = args.labels or [Path(r).name for r in args.runs]
     tables = [read_probes(r) for r in args.runs]
@@ -77,8 +88,9 @@ def sloshing(args) -> None:
     for ax, name in zip(axes, names):
         for label, table in zip(labels, tables):
             keep = (table["time"] >= args.start) & (table["time"] <= args.end)
-            ax.plot(table["time"][keep], table[name][keep] / 1e3, lw=0.6, label=label)
-        ax.set_ylabel(f"{name} (kPa)")
+            ax.plot(table["time"][keep], _smoothed(table, name, args.smooth)[keep] / 1e3,
+                    lw=0.6 if args.smooth == 0 else 1.0, label=label)
+        ax.set_ylabel(f"{name} (kPa)" + (f", {args.smooth * 1e3:g} ms mean" if args.smooth else ""))
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8, loc="upper left")
     axes[-1].set_xlabel("t (s)")
@@ -107,6 +119,52 @@ def peaks(args) -> None:
               + " |")
 
 
+def alternation(args) -> None:
+    table = read_probes(args.run)
+    t, p = table["time"], table[args.probe]
+    print(f"| window (s) | mean {args.probe} (Pa) | step-to-step alternation (Pa) |")
+    print("|---|---|---|")
+    for start in np.arange(0.0, t[-1] - 1e-9, args.window):
+        q = p[(t > start) & (t <= start + args.window)]
+        if q.size < 3:
+            continue
+        odd = np.abs(q[1:-1] - 0.5 * (q[:-2] + q[2:])).mean()
+        print(f"| {start:.1f}-{start + args.window:.1f} | {q.mean():.0f} | {odd:.0f} |")
+
+
+def summary(args) -> None:
+    """One row per run: the largest value of every probe after ``--after`` s (a markdown table);
+    pressures first averaged over ``--smooth`` s (0: the raw per-step values)."""
+    labels = args.labels or [Path(r).name for r in args.runs]
+    probes = [p for p in _manifest(args.runs[0])["case"]["probes"]
+              if p["type"] in ("pressure", "elevation")]
+    print("| run | " + " | ".join(f"{p['name']} max ({'kPa' if p['type'] == 'pressure' else 'm'})"
+                                   for p in probes) + " |")
+    print("|---" * (len(probes) + 1) + "|")
+    for label, run in zip(labels, args.runs):
+        table = read_probes(run)
+        keep = table["time"] >= args.after
+        cells = [f"{np.nanmax(_smoothed(table, p['name'], args.smooth)[keep]) / 1e3:.2f}"
+                 if p["type"] == "pressure" else f"{np.nanmax(table[p['name']][keep]):.3f}"
+                 for p in probes]
+        print(f"| {label} | " + " | ".join(cells) + " |")
+
+
+def snapshots(args) -> None:
+    """The snapshot nearest ``--time`` of each run, side by side, coloured by pressure."""
+    import meshio
+
+    from particleflow.io.plots import chosen_snapshots, snapshot_figure, snapshot_index
+
+    labels = args.labels or [Path(r).name for r in args.runs]
+    panels = []
+    for label, run in zip(labels, args.runs):
+        (t, path), = chosen_snapshots(snapshot_index(Path(run)), [args.time])
+        panels.append((f"{label}, t = {t:.2f} s", meshio.read(path)))
+    spacing = _manifest(args.runs[0])["case"]["case"]["spacing"]
+    _save(snapshot_figure(panels, spacing), args.out)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     commands = parser.add_subparsers(dest="command", required=True)
@@ -119,12 +177,30 @@ def main(argv=None) -> int:
     many.add_argument("--labels", nargs="+")
     many.add_argument("--start", type=float, default=0.0)
     many.add_argument("--end", type=float, default=np.inf)
+    many.add_argument("--smooth", type=float, default=0.0, help="moving-average window, s")
     many.add_argument("--out", required=True)
     many.set_defaults(handler=sloshing)
     table = commands.add_parser("peaks")
     table.add_argument("run")
     table.add_argument("--omega", type=float, default=5.39)
     table.set_defaults(handler=peaks)
+    steps = commands.add_parser("alternation")
+    steps.add_argument("run")
+    steps.add_argument("--probe", default="P1")
+    steps.add_argument("--window", type=float, default=0.5)
+    steps.set_defaults(handler=alternation)
+    rows = commands.add_parser("summary")
+    rows.add_argument("runs", nargs="+")
+    rows.add_argument("--labels", nargs="+")
+    rows.add_argument("--after", type=float, default=0.0, help="s")
+    rows.add_argument("--smooth", type=float, default=0.0, help="moving-average window, s")
+    rows.set_defaults(handler=summary)
+    panels = commands.add_parser("snapshots")
+    panels.add_argument("runs", nargs="+")
+    panels.add_argument("--labels", nargs="+")
+    panels.add_argument("--time", type=float, required=True)
+    panels.add_argument("--out", required=True)
+    panels.set_defaults(handler=snapshots)
     args = parser.parse_args(argv)
     args.handler(args)
     return 0

@@ -92,19 +92,15 @@ def chosen_snapshots(entries, times) -> list[tuple[float, Path]]:
     return [entries[int(k)] for k in dict.fromkeys(int(k) for k in picks)]
 
 
-def particle_snapshots(folder: Path, manifest: dict, times=()) -> Path | None:
-    picked = chosen_snapshots(snapshot_index(folder), list(times))
-    if not picked:
-        return None
-    meshes = [(t, meshio.read(path)) for t, path in picked]
-    top = max(np.percentile(m.point_data["pressure"], 99.5) for _, m in meshes) / 1e3 or 1.0
-    columns = min(3, len(meshes))
-    rows = -(-len(meshes) // columns)
+def snapshot_figure(panels, spacing: float) -> Figure:
+    """Particles coloured by pressure, one panel per (title, meshio mesh), three to a row."""
+    top = max(np.percentile(m.point_data["pressure"], 99.5) for _, m in panels) / 1e3 or 1.0
+    columns = min(3, len(panels))
+    rows = -(-len(panels) // columns)
     figure = Figure(figsize=(4.2 * columns, 2.9 * rows + 0.6), layout="constrained")
     axes = np.atleast_1d(figure.subplots(rows, columns, squeeze=False)).ravel()
-    spacing = manifest["case"]["case"]["spacing"]
     panel_points = 72.0 * 4.2 * 0.75  # drawn width of one panel, in points
-    for ax, (t, mesh) in zip(axes, meshes):
+    for ax, (title, mesh) in zip(axes, panels):
         points, kind = mesh.points[:, :2], mesh.point_data["kind"]
         fluid = kind == 0
         span = np.ptp(points[~fluid, 0]) if (~fluid).any() else np.ptp(points[:, 0]) or 1.0
@@ -120,11 +116,20 @@ def particle_snapshots(folder: Path, manifest: dict, times=()) -> Path | None:
             ax.set_xlim(low[0] - margin, high[0] + margin)
             ax.set_ylim(low[1] - margin, high[1] + margin)
         ax.set_aspect("equal")
-        ax.set_title(f"t = {t:.3f} s", fontsize=9)
+        ax.set_title(title, fontsize=9)
         ax.tick_params(labelsize=7)
-    for ax in axes[len(meshes):]:
+    for ax in axes[len(panels):]:
         ax.set_visible(False)
-    figure.colorbar(image, ax=axes[: len(meshes)].tolist(), label="pressure (kPa)", shrink=0.8)
+    figure.colorbar(image, ax=axes[: len(panels)].tolist(), label="pressure (kPa)", shrink=0.8)
+    return figure
+
+
+def particle_snapshots(folder: Path, manifest: dict, times=()) -> Path | None:
+    picked = chosen_snapshots(snapshot_index(folder), list(times))
+    if not picked:
+        return None
+    panels = [(f"t = {t:.3f} s", meshio.read(path)) for t, path in picked]
+    figure = snapshot_figure(panels, manifest["case"]["case"]["spacing"])
     return _save(figure, folder / "plots" / "snapshots.png")
 
 
