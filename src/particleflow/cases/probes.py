@@ -98,27 +98,31 @@ class ElevationProbe:
         return float(top + 0.5 * self.spacing) if np.isfinite(top) else 0.0
 
 
-class ExtentProbe:
-    kind = "extent"
+class _AxisProbe:
+    """A probe of the whole fluid along one axis."""
+
+    kind = ""
 
     def __init__(self, name: str, axis: int):
         self.name = name
         self.axis = axis
+
+
+class ExtentProbe(_AxisProbe):
+    """The largest fluid coordinate along ``axis`` (the surge front of a dam break)."""
+
+    kind = "extent"
 
     def read(self, simulation) -> float:
         state = simulation.state
         return float(state.position[state.kind == FLUID, self.axis].max())
 
 
-class CentroidProbe:
+class CentroidProbe(_AxisProbe):
     """The fluid's centre of mass along one tank-frame axis: a whole-tank signal of the sloshing
     mode, free of the particle-scale noise that a single gauge picks up."""
 
     kind = "centroid"
-
-    def __init__(self, name: str, axis: int):
-        self.name = name
-        self.axis = axis
 
     def read(self, simulation) -> float:
         state = simulation.state
