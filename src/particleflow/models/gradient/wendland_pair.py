@@ -4,10 +4,13 @@ Eq. 4 pushes every pair apart with a force proportional to (P_i + P_j) w(r)/r. U
 such a lattice buckles when w is the number-density kernel (eq. 3 or Koshizuka's): the zig-zag
 mode k l0 = (0, pi) has negative stiffness, is divergence-free and leaves n nearly unchanged, so
 neither the projection nor the density term sees it, and still water goes noisy within 0.1 s
-(docs/validation.md, "Still water is unstable"). With w(r) = -r dW/dr of Wendland's C2
-function W the pair force is exactly SPH's symmetric pressure force with a Wendland kernel,
-which is stable under compression (Dehnen & Aly 2012), and the softest mode at re = 2.1 l0 has
-a stiffness 250 times smaller in size (`python tools/pressure_pair_stiffness.py`).
+(docs/validation.md, "Still water: the paper's models are unstable"). With w(r) = -r dW/dr of
+Wendland's C2 function W the pair force is exactly SPH's symmetric pressure force with a
+Wendland kernel, which is stable under compression (Dehnen & Aly 2012), and the softest mode at
+re = 2.1 l0 has a stiffness 250 times smaller in size (`python tools/pressure_pair_stiffness.py`).
+-r dW/dr vanishes at r = 0, so two particles closing in would stop repelling (clumps of ten
+formed in a tilted release); the weight is therefore held at its peak value inside q = 0.4,
+which at re = 2.1 l0 lies below the lattice spacing and leaves the lattice stiffness unchanged.
 
 Only the gradient changes: the number density, the free-surface test, the divergence and the
 Laplacian keep the simulation's kernel. The operator stays exact for linear fields on a regular
