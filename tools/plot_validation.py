@@ -2,7 +2,7 @@
 
     python tools/plot_validation.py dam-break RUNDIR --out docs/figures/dam_break_front.png
     python tools/plot_validation.py sloshing RUNDIR [RUNDIR ...] --labels A B [--smooth 0.01] --out PNG
-    python tools/plot_validation.py peaks RUNDIR --omega 5.39
+    python tools/plot_validation.py peaks RUNDIR [--omega 5.39] [--smooth 0.01]
     python tools/plot_validation.py alternation RUNDIR [--probe P1] [--window 0.5]
     python tools/plot_validation.py summary RUNDIR [RUNDIR ...] --labels A B [--after 2.33] [--smooth 0.01]
     python tools/plot_validation.py snapshots RUNDIR [RUNDIR ...] --labels A B --time 5.4 --out PNG
@@ -112,7 +112,8 @@ def peaks(args) -> None:
         cells = []
         for p in probes:
             if p["type"] == "pressure":
-                cells.append(f"{np.nanmax(table[p['name']][window]) / 1e3:.2f}")
+                pressure = _smoothed(table, p["name"], args.smooth)
+                cells.append(f"{np.nanmax(pressure[window]) / 1e3:.2f}")
             elif p["type"] == "elevation":
                 cells.append(f"{np.nanmax(table[p['name']][window]):.3f}")
         print(f"| {k + 1} ({k * period:.2f}-{(k + 1) * period:.2f} s) | " + " | ".join(cells)
@@ -183,6 +184,7 @@ def main(argv=None) -> int:
     table = commands.add_parser("peaks")
     table.add_argument("run")
     table.add_argument("--omega", type=float, default=5.39)
+    table.add_argument("--smooth", type=float, default=0.0, help="moving-average window, s")
     table.set_defaults(handler=peaks)
     steps = commands.add_parser("alternation")
     steps.add_argument("run")
