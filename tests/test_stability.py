@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from particleflow.analysis.lattice_stiffness import softest_mode
-from particleflow.models.gradient.wendland_pair import pair_weight
+from particleflow.models.gradient.wendland_pair import pair_weight_on_arrays
 
 from conftest import component
 
@@ -23,7 +23,7 @@ def test_eq4_with_the_paper_kernel_has_a_buckling_mode_at_the_zig_zag():
 
 def test_the_wendland_pair_weight_leaves_the_lattice_250_times_stiffer():
     paper, _ = softest_mode(component("kernel", "nonsingular"), 2.1, samples=41)
-    ours, _ = softest_mode(pair_weight, 2.1, samples=41)
+    ours, _ = softest_mode(pair_weight_on_arrays, 2.1, samples=41)
     assert ours > -0.01
     assert abs(ours) * 250 < abs(paper)
 
@@ -31,7 +31,7 @@ def test_the_wendland_pair_weight_leaves_the_lattice_250_times_stiffer():
 def test_the_wendland_pair_weight_is_minus_r_dW_dr_beyond_its_peak_and_flat_inside():
     re = 1.0
     q = np.linspace(0.0, 1.2, 241)
-    w = pair_weight(q, re)
+    w = pair_weight_on_arrays(q, re)
     wendland = lambda x: (1 - x) ** 4 * (1 + 4 * x)
     outer = (q >= 0.4) & (q < 1.0)
     h = 1e-6

@@ -11,13 +11,13 @@ from __future__ import annotations
 
 from particleflow.analysis.lattice_stiffness import softest_mode
 from particleflow.core.registry import default_registry
-from particleflow.models.gradient.wendland_pair import pair_weight
+from particleflow.models.gradient.wendland_pair import pair_weight_on_arrays
 
 
 def main() -> None:
     registry = default_registry()
     weights = [(name, registry.create("kernel", {"type": name})) for name in registry.names("kernel")]
-    weights.append(("wendland-pair gradient", pair_weight))
+    weights.append(("wendland-pair gradient", pair_weight_on_arrays))
     print(f"{'pair weight':<24}{'re/l0':>6}{'min eigenvalue of K':>22}{'at k l0':>18}")
     for name, weight in weights:
         for re in (1.6, 2.1, 2.5, 3.1, 4.0):

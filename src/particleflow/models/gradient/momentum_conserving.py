@@ -40,9 +40,13 @@ class MomentumConservingGradient(Gradient):
     name = "momentum-conserving"
     reference = "Tanaka & Masunaga, J. Comput. Phys. 229 (2010) 4279-4290; paper eq. 4"
 
+    def pair_weight(self, kernel):
+        """The compiled w(r, re) of eq. 4: the simulation's kernel, as the paper writes it."""
+        return kernel.weight
+
     def apply(self, position, field, neighbors, target, carries, re, n0, kernel):
         out = np.empty_like(position)
         dim = position.shape[1]
-        return specialise(momentum_conserving_loop, kernel.weight)(
+        return specialise(momentum_conserving_loop, self.pair_weight(kernel))(
             position, field, neighbors.indptr, neighbors.indices, target, carries, re, dim / n0,
             out)

@@ -21,8 +21,7 @@ import numba as nb
 import numpy as np
 
 from ...core.lattice import reference_number_density
-from ...core.specialise import specialise
-from .momentum_conserving import MomentumConservingGradient, momentum_conserving_loop
+from .momentum_conserving import MomentumConservingGradient
 
 
 @nb.njit(cache=True, inline="always")
@@ -35,7 +34,7 @@ def wendland_pair_weight(r, re):
     return 20.0 * q * q * (1.0 - q) ** 3
 
 
-def pair_weight(r, re):
+def pair_weight_on_arrays(r, re):
     """The weight on arrays of distances, for lattice sums (n0, stiffness)."""
     r = np.asarray(r, dtype=np.float64)
     return np.vectorize(wendland_pair_weight, otypes=[np.float64])(r, float(re))
@@ -49,11 +48,7 @@ class WendlandPairGradient(MomentumConservingGradient):
                  "Dehnen & Aly, MNRAS 425 (2012) 1068); docs/validation.md")
 
     def reference_density(self, kernel, dimensions, spacing, re):
-        return reference_number_density(pair_weight, dimensions, spacing, re)
+        return reference_number_density(pair_weight_on_arrays, dimensions, spacing, re)
 
-    def apply(self, position, field, neighbors, target, carries, re, n0, kernel):
-        out = np.empty_like(position)
-        dim = position.shape[1]
-        return specialise(momentum_conserving_loop, wendland_pair_weight)(
-            position, field, neighbors.indptr, neighbors.indices, target, carries, re, dim / n0,
-            out)
+    def pair_weight(self, kernel):
+        return wendland_pair_weight
