@@ -8,6 +8,7 @@ import pyamg
 
 from ...core.interfaces import LinearSolver, SolveInfo
 from ...core.params import Param
+from .vcycle import flatten, vcycle_cg
 
 
 @contextmanager
@@ -34,6 +35,10 @@ class AmgCG(LinearSolver):
     it is rebuilt every K steps, and sooner when the iteration count grows past
     ``regrow_ratio`` times the count right after the last rebuild. Any SPD preconditioner leaves
     the solution (to ``tolerance``) unchanged; only the iteration count moves.
+
+    ``cycle = "compiled"`` applies the hierarchy with this package's compiled CG and V-cycle
+    (vcycle.py; the same cycle as pyamg's to round-off, a third of its cost); ``"pyamg"`` uses
+    pyamg's own Python CG and cycle, kept for comparison.
     """
 
     name = "amg-cg"
@@ -44,10 +49,13 @@ class AmgCG(LinearSolver):
         "reuse_steps": Param(10, "rebuild the hierarchy every this many solves", kind=int, low=1),
         "regrow_ratio": Param(1.5, "rebuild early when iterations exceed this times the fresh "
                                    "count", low=1.0),
+        "cycle": Param("compiled", "who runs CG and the V-cycle", kind=str,
+                       choices=("compiled", "pyamg")),
     }
 
     def setup(self):
         self._hierarchy = None
+        self._levels = None
         self._age = 0
         self._fresh_iterations = 0
 
@@ -62,15 +70,23 @@ class AmgCG(LinearSolver):
             with _seeded_global_random():
                 self._hierarchy = pyamg.smoothed_aggregation_solver(matrix, symmetry="symmetric",
                                                                     max_coarse=50)
+            self._levels = flatten(self._hierarchy) if self.cycle == "compiled" else None
             self._age = 0
         setup = time.perf_counter() - start
-        residuals = []
-        x, _ = pyamg.krylov.cg(matrix, rhs, x0=x0, tol=self.tolerance,
-                               maxiter=self.max_iterations,
-                               M=self._hierarchy.aspreconditioner(cycle="V"),
-                               residuals=residuals)
+        if self.cycle == "compiled":
+            x = np.array(x0, dtype=np.float64)
+            iterations = int(vcycle_cg(matrix.indptr, matrix.indices,
+                                       matrix.data.astype(np.float64, copy=False),
+                                       np.ascontiguousarray(rhs, dtype=np.float64), x,
+                                       self._levels, self.tolerance, self.max_iterations))
+        else:
+            residuals = []
+            x, _ = pyamg.krylov.cg(matrix, rhs, x0=x0, tol=self.tolerance,
+                                   maxiter=self.max_iterations,
+                                   M=self._hierarchy.aspreconditioner(cycle="V"),
+                                   residuals=residuals)
+            iterations = max(len(residuals) - 1, 0)
         solve = time.perf_counter() - start - setup
-        iterations = max(len(residuals) - 1, 0)
         self._age += 1
         if rebuilt:
             self._fresh_iterations = max(iterations, 1)

@@ -1,0 +1,212 @@
+"""A smoothed-aggregation V-cycle compiled over a pyamg hierarchy, and CG preconditioned by it.
+
+pyamg builds the hierarchy (aggregation, prolongation smoothing, Galerkin products); this module
+only applies it. pyamg's own cycle costs about 2 ms on the sloshing PPE (13,000 rows, 12
+non-zeros per row), where its arithmetic is worth about six sparse products (0.12 ms each):
+the rest is Python per level and the residual norms that ``aspreconditioner`` computes on every
+call. Here one numba function runs the whole preconditioned CG, cycles included.
+
+The cycle is pyamg's default for smoothed aggregation: one symmetric Gauss-Seidel sweep
+(forward, then backward) before and after the coarse-grid correction, and a dense
+pseudo-inverse on the coarsest level. With the post-smoother the adjoint of the pre-smoother
+the cycle is a symmetric positive definite operator, so CG converges to the same solution.
+
+The levels are flattened into a few arrays so that one compiled signature serves any depth:
+level ``l``'s matrix rows are ``a_indptr[row_offset[l] + l : ...]`` (each level's indptr keeps
+its own ``n_l + 1`` entries, values local to the level), its non-zeros start at
+``a_offset[l]``, its vectors at ``vector_offset[l]``; prolongation ``P_l`` (n_l x n_{l+1}) and
+restriction ``R_l`` (n_{l+1} x n_l) are stored the same way.
+
+Everything here is serial: Gauss-Seidel is sequential, the sparse products are memory-bound
+(two threads were measured no faster, docs/performance.md), and a cached serial function that
+calls a cached ``parallel=True`` one crashed when loaded from the cache (numba issue 8578).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numba as nb
+import numpy as np
+
+
+
+class FlatLevels(NamedTuple):
+    """A hierarchy as flat arrays (see the module docstring)."""
+
+    sizes: np.ndarray          # n_l, int64
+    vector_offset: np.ndarray  # start of level l in a vector buffer
+    a_indptr: np.ndarray
+    a_indices: np.ndarray
+    a_data: np.ndarray
+    a_pointer_offset: np.ndarray
+    a_offset: np.ndarray
+    p_indptr: np.ndarray
+    p_indices: np.ndarray
+    p_data: np.ndarray
+    p_pointer_offset: np.ndarray
+    p_offset: np.ndarray
+    r_indptr: np.ndarray
+    r_indices: np.ndarray
+    r_data: np.ndarray
+    r_pointer_offset: np.ndarray
+    r_offset: np.ndarray
+    coarse_inverse: np.ndarray  # dense pseudo-inverse of the coarsest matrix
+
+
+def _concatenate(matrices):
+    indptr, indices, data, pointer_offset, offset = [], [], [], [0], [0]
+    for m in matrices:
+        m = m.tocsr()
+        indptr.append(m.indptr.astype(np.int64))
+        indices.append(m.indices.astype(np.int64))
+        data.append(m.data.astype(np.float64))
+        pointer_offset.append(pointer_offset[-1] + m.shape[0] + 1)
+        offset.append(offset[-1] + m.nnz)
+    if not matrices:
+        empty_i, empty_f = np.zeros(1, np.int64), np.zeros(1, np.float64)
+        return empty_i, empty_i, empty_f, np.zeros(1, np.int64), np.zeros(1, np.int64)
+    return (np.concatenate(indptr), np.concatenate(indices), np.concatenate(data),
+            np.asarray(pointer_offset, np.int64), np.asarray(offset, np.int64))
+
+
+def flatten(hierarchy) -> FlatLevels:
+    """The arrays of a pyamg ``MultilevelSolver`` that the compiled cycle reads."""
+    levels = hierarchy.levels
+    sizes = np.asarray([lvl.A.shape[0] for lvl in levels], np.int64)
+    vector_offset = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+    a = _concatenate([lvl.A for lvl in levels])
+    p = _concatenate([lvl.P for lvl in levels[:-1]])
+    r = _concatenate([lvl.R for lvl in levels[:-1]])
+    coarse = levels[-1].A.toarray()
+    return FlatLevels(sizes, vector_offset, *a, *p, *r, np.linalg.pinv(coarse))
+
+
+@nb.njit(cache=True)
+def _gauss_seidel(indptr, indices, data, pointer_start, entry_start, x, b, x_start, b_start, n,
+                  forward):
+    """One Gauss-Seidel sweep on level rows 0..n-1, in place."""
+    for step in range(n):
+        row = step if forward else n - 1 - step
+        begin = entry_start + indptr[pointer_start + row]
+        end = entry_start + indptr[pointer_start + row + 1]
+        total = b[b_start + row]
+        diagonal = 0.0
+        for k in range(begin, end):
+            col = indices[k]
+            if col == row:
+                diagonal = data[k]
+            else:
+                total -= data[k] * x[x_start + col]
+        if diagonal != 0.0:
+            x[x_start + row] = total / diagonal
+
+
+@nb.njit(cache=True)
+def _apply(indptr, indices, data, pointer_start, entry_start, x, x_start, y, y_start, rows,
+           accumulate):
+    """y[rows] (+)= M x for one stored level matrix M."""
+    for row in range(rows):
+        total = 0.0
+        for k in range(entry_start + indptr[pointer_start + row],
+                       entry_start + indptr[pointer_start + row + 1]):
+            total += data[k] * x[x_start + indices[k]]
+        if accumulate:
+            y[y_start + row] += total
+        else:
+            y[y_start + row] = total
+
+
+@nb.njit(cache=True)
+def vcycle(levels, rhs, out, x, b, work):
+    """out = B rhs, B one V-cycle; x, b, work are buffers of sum(n_l) entries."""
+    count = levels.sizes.size
+    n0 = levels.sizes[0]
+    for i in range(n0):
+        b[i] = rhs[i]
+    for lvl in range(count - 1):
+        n = levels.sizes[lvl]
+        v = levels.vector_offset[lvl]
+        pa, ea = levels.a_pointer_offset[lvl], levels.a_offset[lvl]
+        for i in range(n):
+            x[v + i] = 0.0
+        _gauss_seidel(levels.a_indptr, levels.a_indices, levels.a_data, pa, ea, x, b, v, v, n,
+                      True)
+        _gauss_seidel(levels.a_indptr, levels.a_indices, levels.a_data, pa, ea, x, b, v, v, n,
+                      False)
+        _apply(levels.a_indptr, levels.a_indices, levels.a_data, pa, ea, x, v, work, v, n, False)
+        for i in range(n):
+            work[v + i] = b[v + i] - work[v + i]
+        _apply(levels.r_indptr, levels.r_indices, levels.r_data, levels.r_pointer_offset[lvl],
+               levels.r_offset[lvl], work, v, b, levels.vector_offset[lvl + 1],
+               levels.sizes[lvl + 1], False)
+    last = count - 1
+    v, n = levels.vector_offset[last], levels.sizes[last]
+    for i in range(n):
+        total = 0.0
+        for j in range(n):
+            total += levels.coarse_inverse[i, j] * b[v + j]
+        x[v + i] = total
+    for lvl in range(count - 2, -1, -1):
+        n = levels.sizes[lvl]
+        v = levels.vector_offset[lvl]
+        pa, ea = levels.a_pointer_offset[lvl], levels.a_offset[lvl]
+        _apply(levels.p_indptr, levels.p_indices, levels.p_data, levels.p_pointer_offset[lvl],
+               levels.p_offset[lvl], x, levels.vector_offset[lvl + 1], x, v, n, True)
+        _gauss_seidel(levels.a_indptr, levels.a_indices, levels.a_data, pa, ea, x, b, v, v, n,
+                      True)
+        _gauss_seidel(levels.a_indptr, levels.a_indices, levels.a_data, pa, ea, x, b, v, v, n,
+                      False)
+    for i in range(n0):
+        out[i] = x[i]
+
+
+@nb.njit(cache=True)
+def _product(indptr, indices, data, x, y):
+    """y = A x for a CSR matrix given by its arrays; returns x . y."""
+    total = 0.0
+    for row in range(x.size):
+        s = 0.0
+        for k in range(indptr[row], indptr[row + 1]):
+            s += data[k] * x[indices[k]]
+        y[row] = s
+        total += x[row] * s
+    return total
+
+
+@nb.njit(cache=True)
+def vcycle_cg(indptr, indices, data, rhs, x, levels, tolerance, max_iterations):
+    """Solve A x = rhs in place from the start x by CG preconditioned with one V-cycle per
+    iteration; stops when ||r|| <= tolerance ||rhs||. Returns the iteration count."""
+    n = rhs.size
+    total = levels.vector_offset[-1]
+    buffer_x, buffer_b, buffer_work = np.empty(total), np.empty(total), np.empty(total)
+    residual, q, z = np.empty(n), np.empty(n), np.empty(n)
+    _product(indptr, indices, data, x, q)
+    for r in range(n):
+        residual[r] = rhs[r] - q[r]
+    target = tolerance * np.sqrt(np.dot(rhs, rhs))
+    if np.sqrt(np.dot(residual, residual)) <= target:
+        return 0
+    vcycle(levels, residual, z, buffer_x, buffer_b, buffer_work)
+    p = z.copy()
+    rz = np.dot(residual, z)
+    for iteration in range(1, max_iterations + 1):
+        pq = _product(indptr, indices, data, p, q)
+        if pq <= 0.0:
+            return iteration  # A is not positive definite along p: nothing more CG can do
+        step = rz / pq
+        rr = 0.0
+        for r in range(n):
+            x[r] += step * p[r]
+            residual[r] -= step * q[r]
+            rr += residual[r] * residual[r]
+        if np.sqrt(rr) <= target:
+            return iteration
+        vcycle(levels, residual, z, buffer_x, buffer_b, buffer_work)
+        rz_next = np.dot(residual, z)
+        beta = rz_next / rz
+        for r in range(n):
+            p[r] = z[r] + beta * p[r]
+        rz = rz_next
+    return max_iterations

@@ -1,0 +1,90 @@
+"""The compiled V-cycle (models/linear_solver/vcycle.py) is pyamg's cycle, and the compiled
+CG it preconditions gives pyamg's CG solution with the same iteration count."""
+
+from __future__ import annotations
+
+import numpy as np
+import pyamg
+import pytest
+import scipy.sparse as sp
+
+from particleflow.models.linear_solver.amg_cg import _seeded_global_random
+from particleflow.models.linear_solver.vcycle import flatten, vcycle, vcycle_cg
+
+from conftest import REGISTRY
+
+
+def poisson(n):
+    lap1d = sp.diags([-1.0, 2.0, -1.0], [-1, 0, 1], shape=(n, n))
+    return sp.kronsum(lap1d, lap1d).tocsr()
+
+
+@pytest.fixture(scope="module", params=[8, 60], ids=["two-level", "deep"])
+def hierarchy(request):
+    matrix = poisson(request.param)
+    with _seeded_global_random():
+        built = pyamg.smoothed_aggregation_solver(matrix, symmetry="symmetric", max_coarse=50)
+    return matrix, built
+
+
+def test_hierarchy_depths_cover_the_coarse_solve_alone_and_several_levels(hierarchy):
+    _, built = hierarchy
+    assert len(built.levels) >= 2
+
+
+def test_compiled_cycle_equals_pyamgs_cycle(hierarchy):
+    matrix, built = hierarchy
+    levels = flatten(built)
+    rng = np.random.default_rng(5)
+    total = int(levels.vector_offset[-1])
+    for _ in range(3):
+        rhs = rng.normal(size=matrix.shape[0])
+        out = np.empty_like(rhs)
+        vcycle(levels, rhs, out, np.empty(total), np.empty(total), np.empty(total))
+        reference = built.aspreconditioner(cycle="V") @ rhs
+        assert np.linalg.norm(out - reference) <= 1e-12 * np.linalg.norm(reference)
+
+
+def test_compiled_cycle_is_symmetric_positive_definite():
+    matrix = poisson(10)
+    with _seeded_global_random():
+        built = pyamg.smoothed_aggregation_solver(matrix, symmetry="symmetric", max_coarse=5)
+    assert len(built.levels) >= 3
+    levels = flatten(built)
+    n, total = matrix.shape[0], int(levels.vector_offset[-1])
+    columns = []
+    for unit in np.eye(n):
+        out = np.empty(n)
+        vcycle(levels, unit, out, np.empty(total), np.empty(total), np.empty(total))
+        columns.append(out)
+    operator = np.array(columns).T
+    assert np.abs(operator - operator.T).max() <= 1e-12 * np.abs(operator).max()
+    assert np.linalg.eigvalsh(0.5 * (operator + operator.T)).min() > 0.0
+
+
+def test_compiled_cg_matches_pyamgs_cg(hierarchy):
+    matrix, built = hierarchy
+    rhs = np.random.default_rng(2).normal(size=matrix.shape[0])
+    x = np.zeros_like(rhs)
+    iterations = vcycle_cg(matrix.indptr, matrix.indices, matrix.data, rhs, x, flatten(built),
+                           1e-10, 200)
+    residuals = []
+    reference, _ = pyamg.krylov.cg(matrix, rhs, x0=np.zeros_like(rhs), tol=1e-10, maxiter=200,
+                                   M=built.aspreconditioner(cycle="V"), residuals=residuals)
+    assert np.linalg.norm(rhs - matrix @ x) <= 1e-10 * np.linalg.norm(rhs)
+    assert np.linalg.norm(x - reference) <= 1e-8 * np.linalg.norm(reference)
+    assert abs(iterations - (len(residuals) - 1)) <= 1
+
+
+def test_amg_cg_cycles_agree_through_the_component():
+    matrix = poisson(40)
+    rhs = np.random.default_rng(4).normal(size=matrix.shape[0])
+    results = {}
+    for cycle in ("compiled", "pyamg"):
+        solver = REGISTRY.create("linear_solver", {"type": "amg-cg", "cycle": cycle,
+                                                   "tolerance": 1e-10})
+        results[cycle] = solver.solve(matrix, rhs, np.zeros_like(rhs))
+    (x_c, info_c), (x_p, info_p) = results["compiled"], results["pyamg"]
+    assert np.linalg.norm(x_c - x_p) <= 1e-8 * np.linalg.norm(x_p)
+    assert abs(info_c.iterations - info_p.iterations) <= 1
+    assert info_c.residual <= 1e-10
