@@ -17,8 +17,10 @@ ONE_PERIOD = ["case.spacing=0.02", "geometry.tank.height=0.5", "geometry.tank.fi
 
 
 @pytest.mark.parametrize("path", sorted(p.relative_to(EXAMPLES).as_posix()
-                                        for p in EXAMPLES.rglob("*.toml")))
+                                        for p in EXAMPLES.rglob("*.toml")
+                                        if "studies" not in p.parts))
 def test_every_example_validates_and_builds(path):
+    """Every example case file (the study files are tests/test_study_spec.py's)."""
     sim = build_simulation(load_case(EXAMPLES / path))
     assert sim.state.count > 0
 

@@ -24,6 +24,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from particleflow.analysis.run_metrics import moving_mean
 from particleflow.io.probe_table import read_probes
 
 DATA = Path(__file__).resolve().parents[1] / "docs" / "data"
@@ -74,8 +75,7 @@ def dam_break(args) -> None:
 
 def _smoothed(table, name: str, seconds: float) -> np.ndarray:
     """A probe column averaged over a moving window of ``seconds`` (0: as recorded)."""
-    steps = max(1, int(round(seconds / np.median(np.diff(table["time"])))))
-    return np.convolve(table[name], np.ones(steps) / steps, "same")
+    return moving_mean(table["time"], table[name], seconds)
 
 
 def sloshing(args) -> None:

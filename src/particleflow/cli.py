@@ -1,4 +1,4 @@
-"""The command line: ``particleflow run | plot | plugins``."""
+"""The command line: ``particleflow run | plot | study | plugins``."""
 
 from __future__ import annotations
 
@@ -30,6 +30,19 @@ def _plot(args) -> int:
     for path in made:
         print(path)
     return 0
+
+
+def _study(args) -> int:
+    from .study.execute import run_study
+    from .study.spec import load_study
+
+    study = load_study(args.study)
+    out = args.out or f"studies/{study.name}"
+    result = run_study(study, out, scheduler=args.scheduler, workers=args.workers,
+                       progress=not args.quiet)
+    print(f"study {study.name}: {len(result.ran)} cases run, {len(result.skipped)} finished "
+          f"before, {len(result.failed)} failed; table: {result.out / 'results.csv'}")
+    return 1 if result.failed else 0
 
 
 def _plugins(args) -> int:
@@ -65,6 +78,15 @@ def parser() -> argparse.ArgumentParser:
     plot.add_argument("--times", type=float, nargs="+", metavar="T",
                       help="snapshot times to draw (default: the case's output.plot_times)")
     plot.set_defaults(handler=_plot)
+    study = commands.add_parser("study", help="run a study's cases on Dask distributed")
+    study.add_argument("study", help="the study file (TOML)")
+    study.add_argument("--out", help="the study folder (default: studies/<study name>)")
+    study.add_argument("--scheduler", metavar="ADDRESS",
+                       help="a running Dask scheduler, e.g. tcp://10.0.0.5:8786 (default: a "
+                            "local cluster)")
+    study.add_argument("--workers", type=int, help="local cluster workers (default: cores)")
+    study.add_argument("--quiet", action="store_true", help="no progress lines")
+    study.set_defaults(handler=_study)
     plugins = commands.add_parser("plugins", help="list every registered component")
     plugins.set_defaults(handler=_plugins)
     return top

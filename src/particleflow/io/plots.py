@@ -23,7 +23,7 @@ from .probe_table import read_probes
 SNAPSHOT_PANELS = 6
 
 
-def _save(figure: Figure, target: Path) -> Path:
+def save_figure(figure: Figure, target: Path) -> Path:
     FigureCanvasAgg(figure)
     tmp = temporary_sibling(target)
     figure.savefig(tmp, format="png", dpi=110)
@@ -47,7 +47,7 @@ def pressure_histories(folder: Path, manifest: dict, table: dict) -> Path | None
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("t (s)")
     axes[0].set_title(f"{manifest['case']['case']['name']}: pressure at the probes")
-    return _save(figure, folder / "plots" / "pressure.png")
+    return save_figure(figure, folder / "plots" / "pressure.png")
 
 
 def elevation_histories(folder: Path, manifest: dict, table: dict) -> Path | None:
@@ -67,7 +67,7 @@ def elevation_histories(folder: Path, manifest: dict, table: dict) -> Path | Non
     ax.set_ylabel("elevation in the tank frame (m)")
     ax.legend(loc="upper right", fontsize=8)
     ax.grid(alpha=0.3)
-    return _save(figure, folder / "plots" / "elevation.png")
+    return save_figure(figure, folder / "plots" / "elevation.png")
 
 
 def snapshot_index(folder: Path) -> list[tuple[float, Path]]:
@@ -130,7 +130,7 @@ def particle_snapshots(folder: Path, manifest: dict, times=()) -> Path | None:
         return None
     panels = [(f"t = {t:.3f} s", meshio.read(path)) for t, path in picked]
     figure = snapshot_figure(panels, manifest["case"]["case"]["spacing"])
-    return _save(figure, folder / "plots" / "snapshots.png")
+    return save_figure(figure, folder / "plots" / "snapshots.png")
 
 
 def plot_run(folder: str | Path, times=None) -> list[Path]:

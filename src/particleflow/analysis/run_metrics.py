@@ -1,0 +1,70 @@
+"""The numbers a study compares, read back from one run folder.
+
+Peak pressures are taken over ``t >= after`` (the periods after the resonant build-up), each
+pressure series first averaged over a moving window of ``smooth`` seconds: per-step MPS
+pressure alternates from one step to the next (docs/validation.md), so a raw maximum measures
+that noise as much as the impact. ``smooth = 0`` keeps the raw per-step values.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..io.probe_table import read_probes
+
+
+def moving_mean(time: np.ndarray, values: np.ndarray, seconds: float) -> np.ndarray:
+    """``values`` averaged over a centred window of ``seconds`` (0 or one sample: unchanged)."""
+    if seconds <= 0.0 or values.size < 2:
+        return values
+    steps = max(1, int(round(seconds / np.median(np.diff(time)))))
+    return np.convolve(values, np.ones(steps) / steps, "same")
+
+
+def _steps_table(folder: Path) -> dict[str, np.ndarray]:
+    data = np.genfromtxt(folder / "steps.csv", delimiter=",", names=True)
+    return {name: np.atleast_1d(data[name]) for name in data.dtype.names}
+
+
+def run_metrics(folder: str | Path, after: float = 0.0, smooth: float = 0.0) -> dict:
+    """Peak pressure per pressure probe (Pa), largest elevation per gauge (m), whether the
+    liquid reached a closed roof, mean PPE iterations, median ms per step and wall time.
+
+    The roof counts as hit when a gauge reads within half a spacing of the roof: the gauge
+    reports the top particle's centre plus l0/2, and a particle touching the roof's first wall
+    row sits one spacing below it.
+    """
+    folder = Path(folder)
+    manifest = json.loads((folder / "manifest.json").read_text())
+    case = manifest["case"]
+    probes = read_probes(folder)
+    keep = probes["time"] >= after
+    if not keep.any():
+        raise ValueError(f"{folder}: no probe sample at or after t = {after} s "
+                         f"(the run ends at {probes['time'][-1]:.4g} s)")
+    metrics: dict = {"steps": int(manifest.get("steps", 0)),
+                     "wall_seconds": float(manifest.get("wall_seconds", np.nan))}
+    elevations = []
+    for probe in case["probes"]:
+        name = probe["name"]
+        if probe["type"] == "pressure":
+            series = moving_mean(probes["time"], probes[name], smooth)
+            metrics[f"peak_{name}_Pa"] = float(np.nanmax(series[keep]))
+        elif probe["type"] == "elevation":
+            top = float(np.nanmax(probes[name][keep]))
+            metrics[f"max_{name}_m"] = top
+            elevations.append(top)
+    tank = case["geometry"].get("tank")
+    if elevations:
+        metrics["max_runup_m"] = max(elevations)
+        if tank and tank.get("roof"):
+            metrics["roof_hit"] = bool(max(elevations) >= tank["height"]
+                                       - 0.5 * case["case"]["spacing"])
+    steps = _steps_table(folder)
+    if steps["step"].size:
+        metrics["mean_ppe_iterations"] = float(np.mean(steps["ppe_iterations"]))
+        metrics["ms_per_step"] = float(np.median(steps["ms_per_step"]))
+    return metrics

@@ -1,0 +1,190 @@
+"""Run a study's cases as Dask distributed tasks, one case per task, one run folder per case.
+
+A local cluster by default (one worker process per core, one thread each: a case is already
+compiled code and owns its core), or any running scheduler by address. The study folder:
+
+    DIR/cases/<case id>/     a run folder, as ``particleflow run`` writes it, plus
+                             study_case.json (what the study asked for) and, if it failed,
+                             error.txt (the traceback)
+    DIR/results.csv          one row per case, rewritten (atomically) whenever a case ends
+    DIR/plots/               the study's plots
+
+A rerun skips every case whose folder holds a finished run of the same case (same
+fingerprint of its validated values) and runs the rest. One failing case never stops the
+others: its error goes into its row. With ``--scheduler`` the workers write the run folders,
+so DIR must be a path the workers see (a shared file system).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..io.atomic import write_atomic
+from .spec import Study, StudyCase
+from .table import write_table
+
+FINISHED, FAILED, PENDING, SKIPPED = "finished", "failed", "pending", "skipped"
+
+
+def case_folder(out: Path, case: StudyCase) -> Path:
+    return Path(out) / "cases" / case.id
+
+
+def finished_before(folder: Path, case: StudyCase) -> bool:
+    """A finished run of exactly this case is already in its folder."""
+    try:
+        manifest = json.loads((folder / "manifest.json").read_text())
+        asked = json.loads((folder / "study_case.json").read_text())
+    except (OSError, ValueError):
+        return False
+    return manifest.get("status") == FINISHED and asked.get("fingerprint") == case.fingerprint
+
+
+def run_one(base_text: str, base_source: str, overrides: dict, folder: str,
+            record: dict, metrics: dict) -> dict:
+    """One case, on a worker: run it into ``folder`` and return its metrics, or its error.
+
+    Exceptions are caught here, so a failing case comes back as a row like any other."""
+    import numba
+
+    from ..analysis.run_metrics import run_metrics
+    from ..io.runner import run_case
+    from .spec import case_with_overrides
+
+    numba.set_num_threads(1)  # one case per core; the worker's other cases queue behind it
+    folder_path = Path(folder)
+    folder_path.mkdir(parents=True, exist_ok=True)
+    (folder_path / "error.txt").unlink(missing_ok=True)
+    write_atomic(folder_path / "study_case.json", json.dumps(record, indent=1, default=str))
+    started = time.perf_counter()
+    try:
+        case = case_with_overrides(base_text, base_source, overrides)
+        run_case(case, folder_path, progress=False, overwrite=True)
+        return {"status": FINISHED, **run_metrics(folder_path, **metrics)}
+    except Exception as error:  # noqa: BLE001 - any failure of one case becomes its row
+        write_atomic(folder_path / "error.txt", traceback.format_exc())
+        return {"status": FAILED, "error": f"{type(error).__name__}: {error}",
+                "wall_seconds": time.perf_counter() - started}
+
+
+@dataclass
+class StudyResult:
+    out: Path
+    rows: dict[str, dict]
+    ran: list[str] = field(default_factory=list)
+    skipped: list[str] = field(default_factory=list)
+
+    @property
+    def failed(self) -> list[str]:
+        return [i for i, row in self.rows.items() if row["status"] == FAILED]
+
+
+def _clock(seconds: float) -> str:
+    seconds = int(round(seconds))
+    return f"{seconds // 3600}:{seconds // 60 % 60:02d}:{seconds % 60:02d}"
+
+
+def _client(scheduler: str | None, workers: int | None):
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        return Client(scheduler, timeout="30s"), None
+    cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                           processes=True, dashboard_address=None)
+    return Client(cluster), cluster
+
+
+def run_study(study: Study, out: str | Path, scheduler: str | None = None,
+              workers: int | None = None, client=None, progress: bool = True,
+              progress_every: float = 30.0, stream=sys.stderr) -> StudyResult:
+    """Run every case not already finished; write results.csv and the plots."""
+    from distributed import wait
+
+    out = Path(out)
+    (out / "cases").mkdir(parents=True, exist_ok=True)
+    write_atomic(out / "study.toml", study.source.read_text())
+    result = StudyResult(out, {})
+    todo = []
+    for case in study.cases:
+        folder = case_folder(out, case)
+        if finished_before(folder, case):
+            from ..analysis.run_metrics import run_metrics
+
+            result.rows[case.id] = {"status": FINISHED, **run_metrics(folder, **study.metrics)}
+            result.skipped.append(case.id)
+        else:
+            result.rows[case.id] = {"status": PENDING}
+            todo.append(case)
+    write_table(out / "results.csv", study, result.rows)
+    if progress:
+        print(f"study {study.name}: {len(study.cases)} cases, {len(result.skipped)} finished "
+              f"before, {len(todo)} to run", file=stream)
+    if todo:
+        own_client = client is None
+        cluster = None
+        if own_client:
+            client, cluster = _client(scheduler, workers)
+        try:
+            _run_cases(client, study, out, todo, result, progress, progress_every, stream, wait)
+        finally:
+            if own_client:
+                client.close()
+                if cluster is not None:
+                    cluster.close()
+    from .plots import plot_study
+
+    plot_study(study, out, result.rows)
+    return result
+
+
+def _run_cases(client, study, out, todo, result, progress, progress_every, stream, wait):
+    futures = {}
+    for case in todo:
+        record = {"id": case.id, "kind": case.kind, "varied": case.varied,
+                  "overrides": case.overrides, "fingerprint": case.fingerprint,
+                  "study": study.name}
+        future = client.submit(run_one, study.base_text, str(study.base_path), case.overrides,
+                               str(case_folder(out, case)), record, study.metrics,
+                               key=f"particleflow-{study.name}-{case.id}-{case.fingerprint}",
+                               pure=False)
+        futures[future] = case
+    started = time.perf_counter()
+    pending = set(futures)
+    last_report = 0.0
+    while pending:
+        done, pending = wait(pending, timeout=progress_every, return_when="FIRST_COMPLETED")
+        for future in done:
+            case = futures[future]
+            try:
+                row = future.result()
+            except Exception as error:  # noqa: BLE001 - a lost worker, a cancelled task
+                row = {"status": FAILED, "error": f"{type(error).__name__}: {error}"}
+            result.rows[case.id] = row
+            result.ran.append(case.id)
+        if done:
+            write_table(out / "results.csv", study, result.rows)
+        now = time.perf_counter()
+        if progress and (done or now - last_report >= progress_every):
+            _report(client, study, result, pending, now - started, stream)
+            last_report = now
+
+
+def _report(client, study, result, pending, elapsed, stream) -> None:
+    ended = len(result.ran)
+    failed = len(result.failed)
+    try:
+        running = sum(len(keys) for keys in client.processing().values())
+    except Exception:  # noqa: BLE001 - the report must never stop a study
+        running = 0
+    left = ""
+    if ended:  # cases end at the cluster's rate, so the rate so far sets the time left
+        left = f", about {_clock(elapsed / ended * len(pending))} left"
+    print(f"study {study.name}: {ended + len(result.skipped)}/{len(study.cases)} done "
+          f"({failed} failed), {running} running, {len(pending) - running} queued; "
+          f"{_clock(elapsed)} elapsed{left}", file=stream, flush=True)

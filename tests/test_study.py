@@ -1,0 +1,115 @@
+"""Studies on Dask distributed: a tiny study runs, a rerun does no work, one failing case
+leaves the others alone, and --scheduler runs on a separately started scheduler."""
+
+from __future__ import annotations
+
+import json
+import socket
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from particleflow.cli import main
+from particleflow.study.execute import run_study
+from particleflow.study.spec import load_study
+from particleflow.study.table import read_table
+
+from cases import TINY_DAM_BREAK
+
+distributed = pytest.importorskip("distributed")
+
+#: a tenth of a second of the tiny dam break, no snapshots or run plots: each case ~1 s
+BASE = TINY_DAM_BREAK.replace("end = 0.5", "end = 0.1") + "snapshots = false\nplots = false\n"
+
+
+def write_study(folder: Path, body: str, name: str = "tiny") -> Path:
+    (folder / "base.toml").write_text(BASE)
+    path = folder / f"{name}.toml"
+    path.write_text(f'[study]\nname = "{name}"\nbase = "base.toml"\n' + body)
+    return path
+
+
+@pytest.fixture(scope="module")
+def client():
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                       dashboard_address=None)
+    with distributed.Client(cluster) as connected:
+        yield connected
+    cluster.close()
+
+
+def test_two_case_study_writes_table_and_plots_and_a_rerun_does_no_work(tmp_path, client):
+    path = write_study(tmp_path, 'include_base = false\n[swaps]\n'
+                                 '"components.collision" = ["koshizuka", "none"]\n')
+    out = tmp_path / "out"
+    first = run_study(load_study(path), out, client=client, progress=False)
+    assert sorted(first.ran) == ["collision=koshizuka", "collision=none"] and not first.failed
+    rows = read_table(out / "results.csv")
+    assert [r["status"] for r in rows] == ["finished", "finished"]
+    for row in rows:
+        assert float(row["peak_corner_Pa"]) > 0.0 and float(row["ms_per_step"]) > 0.0
+        assert float(row["mean_ppe_iterations"]) >= 1.0
+        assert (out / "cases" / row["id"] / "probes.csv").exists()
+    assert (out / "plots" / "histories.png").stat().st_size > 0
+    assert "collision=none" in (out / "plots" / "ablation.md").read_text()
+    manifests = {p: p.stat().st_mtime_ns for p in out.glob("cases/*/manifest.json")}
+    again = run_study(load_study(path), out, client=client, progress=False)
+    assert again.ran == [] and sorted(again.skipped) == sorted(first.ran)
+    assert {p: p.stat().st_mtime_ns for p in out.glob("cases/*/manifest.json")} == manifests
+    assert [r["status"] for r in read_table(out / "results.csv")] == ["finished", "finished"]
+
+
+def test_a_failing_case_is_in_the_table_and_the_other_finishes(tmp_path, client):
+    # dt = 0.02 s is forty times the base's: the particles scatter at step 9 (t = 0.18 s)
+    path = write_study(tmp_path, 'include_base = false\n[set]\n"time.end" = 0.2\n'
+                                 '[grid]\n"time.dt" = [5.0e-4, 0.02]\n')
+    out = tmp_path / "out"
+    result = run_study(load_study(path), out, client=client, progress=False)
+    rows = {r["id"]: r for r in read_table(out / "results.csv")}
+    assert rows["dt=0.0005"]["status"] == "finished"
+    assert rows["dt=0.02"]["status"] == "failed" and result.failed == ["dt=0.02"]
+    assert "SimulationError" in rows["dt=0.02"]["error"]
+    assert "Traceback" in (out / "cases" / "dt=0.02" / "error.txt").read_text()
+    # a rerun leaves the finished case alone and tries the failed one again
+    again = run_study(load_study(path), out, client=client, progress=False)
+    assert again.skipped == ["dt=0.0005"] and again.ran == ["dt=0.02"]
+
+
+def _free_port() -> int:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
+
+
+def test_scheduler_option_runs_on_a_separately_started_scheduler(tmp_path):
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    dask = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
+    scheduler = subprocess.Popen(dask + ["--host", "127.0.0.1", "--port", str(port),
+                                         "--no-dashboard"],
+                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    worker = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address,
+                               "--nthreads", "1", "--no-dashboard"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        with distributed.Client(address, timeout="60s") as probe:
+            probe.wait_for_workers(1, timeout=60)
+        path = write_study(tmp_path, '[grid]\n"fluid.density" = [998.0]\n', name="remote")
+        out = tmp_path / "out"
+        assert main(["study", str(path), "--out", str(out), "--scheduler", address,
+                     "--quiet"]) == 0
+        rows = read_table(out / "results.csv")
+        assert [(r["id"], r["status"]) for r in rows] == [("base", "finished"),
+                                                         ("density=998", "finished")]
+        asked = json.loads((out / "cases" / "density=998" / "study_case.json").read_text())
+        assert asked["overrides"] == {"fluid.density": 998.0}
+    finally:
+        for process in (worker, scheduler):
+            process.terminate()
+        for process in (worker, scheduler):
+            try:
+                process.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                process.kill()
