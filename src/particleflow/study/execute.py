@@ -179,7 +179,10 @@ def _report(client, study, result, pending, elapsed, stream) -> None:
     ended = len(result.ran)
     failed = len(result.failed)
     try:
-        running = sum(len(keys) for keys in client.processing().values())
+        # a worker holds more tasks than it runs: count at most its threads as running
+        threads = client.nthreads()
+        running = sum(min(len(keys), threads.get(worker, 1))
+                      for worker, keys in client.processing().items())
     except Exception:  # noqa: BLE001 - the report must never stop a study
         running = 0
     left = ""

@@ -115,7 +115,7 @@ def ablation_table(study: Study, rows, variants, target: Path) -> Path:
             reference = base.get(name)
             if (case.id != "base" and isinstance(value, float) and isinstance(reference, float)
                     and reference != 0.0 and np.isfinite(reference)):
-                text += f" ({100.0 * (value / reference - 1.0):+.0f} %)"
+                text += f" ({100.0 * (value / reference - 1.0):+.1f} %)"
             cells.append(text)
         lines.append(f"| {case.id} | {row.get('status', 'pending')} | " + " | ".join(cells)
                      + " |")
