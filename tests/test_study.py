@@ -3,6 +3,7 @@ leaves the others alone, and --scheduler runs on a separately started scheduler.
 
 from __future__ import annotations
 
+import io
 import json
 import socket
 import subprocess
@@ -44,7 +45,13 @@ def test_two_case_study_writes_table_and_plots_and_a_rerun_does_no_work(tmp_path
     path = write_study(tmp_path, 'include_base = false\n[swaps]\n'
                                  '"components.collision" = ["koshizuka", "none"]\n')
     out = tmp_path / "out"
-    first = run_study(load_study(path), out, client=client, progress=False)
+    shown = io.StringIO()
+    # progress every 0.1 s: the wait for the first case times out several times first
+    first = run_study(load_study(path), out, client=client, progress_every=0.1, stream=shown)
+    lines = shown.getvalue().splitlines()
+    assert lines[0] == "study tiny: 2 cases, 0 finished before, 2 to run"
+    assert any("0/2 done" in line and "2 running" in line for line in lines)
+    assert "2/2 done (0 failed), 0 running, 0 queued" in lines[-1]
     assert sorted(first.ran) == ["collision=koshizuka", "collision=none"] and not first.failed
     rows = read_table(out / "results.csv")
     assert [r["status"] for r in rows] == ["finished", "finished"]

@@ -158,7 +158,11 @@ def _run_cases(client, study, out, todo, result, progress, progress_every, strea
     pending = set(futures)
     last_report = 0.0
     while pending:
-        done, pending = wait(pending, timeout=progress_every, return_when="FIRST_COMPLETED")
+        try:
+            done, pending = wait(pending, timeout=progress_every,
+                                 return_when="FIRST_COMPLETED")
+        except TimeoutError:  # nothing ended within progress_every: report, keep waiting
+            done = set()
         for future in done:
             case = futures[future]
             try:
