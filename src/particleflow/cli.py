@@ -5,16 +5,24 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .core.errors import CaseError, SimulationError
+from .core.errors import CaseError, RunInterrupted, SimulationError
 
 
 def _run(args) -> int:
     from .io.case_file import load_case
-    from .io.runner import run_case
+    from .io.runner import resume_run, run_case
 
-    case = load_case(args.case, args.set or [])
-    out = args.out or f"runs/{case.values['case']['name']}"
-    result = run_case(case, out, progress=not args.quiet, overwrite=args.overwrite)
+    if args.resume:
+        if args.case or args.set or args.out:
+            raise CaseError("--resume", "takes only the run folder: the case, its overrides "
+                                        "and the folder are the run's own")
+        result = resume_run(args.resume, progress=not args.quiet)
+    else:
+        if not args.case:
+            raise CaseError("case", "give a case file, or --resume RUNDIR")
+        case = load_case(args.case, args.set or [])
+        out = args.out or f"runs/{case.values['case']['name']}"
+        result = run_case(case, out, progress=not args.quiet, overwrite=args.overwrite)
     print(f"finished {result.steps} steps in {result.wall_seconds:.1f} s; run folder: "
           f"{result.folder}")
     return 0
@@ -66,7 +74,9 @@ def parser() -> argparse.ArgumentParser:
                                   description="Particle simulations from named, swappable parts.")
     commands = top.add_subparsers(dest="command", required=True)
     run = commands.add_parser("run", help="run a case file into a run folder")
-    run.add_argument("case", help="the case file (TOML)")
+    run.add_argument("case", nargs="?", help="the case file (TOML)")
+    run.add_argument("--resume", metavar="RUNDIR",
+                     help="go on with an interrupted run from its last checkpoint")
     run.add_argument("--out", help="the run folder (default: runs/<case name>)")
     run.add_argument("--set", action="append", metavar="PATH=VALUE",
                      help="override a case value by its dotted path, e.g. time.end=0.5")
@@ -102,6 +112,9 @@ def main(argv: list[str] | None = None) -> int:
     except SimulationError as error:
         print(f"particleflow: the run failed: {error}", file=sys.stderr)
         return 3
+    except RunInterrupted as error:
+        print(f"particleflow: {error}", file=sys.stderr)
+        return 130 if error.signal_name == "SIGINT" else 143
     except KeyboardInterrupt:
         print("particleflow: interrupted", file=sys.stderr)
         return 130

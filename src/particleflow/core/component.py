@@ -30,6 +30,15 @@ class Component(ABC):
     def setup(self) -> None:
         """Derived constants, once the parameters are known. Override if needed."""
 
+    def checkpoint_state(self) -> dict[str, Any]:
+        """What this component carries from one step to the next, as numpy arrays, for a
+        checkpoint (io/checkpoint.py). Most components carry nothing."""
+        return {}
+
+    def restore_state(self, arrays: dict[str, Any]) -> None:
+        """Take back what :meth:`checkpoint_state` gave, so a resumed run repeats the
+        uninterrupted one to the last bit."""
+
     @classmethod
     def from_table(cls, table: dict[str, Any], path: str) -> "Component":
         values = check_table(table, cls.params, path, ignore=("type",))

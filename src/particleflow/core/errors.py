@@ -16,3 +16,12 @@ class CaseError(ValueError):
 
 class SimulationError(RuntimeError):
     """A run that went bad (non-finite values, particles lost): stops with a diagnostic."""
+
+
+class RunInterrupted(RuntimeError):
+    """A run stopped by a signal after writing a checkpoint; ``signal_name`` says which."""
+
+    def __init__(self, message: str, signal_name: str, folder):
+        self.signal_name = signal_name
+        self.folder = folder
+        super().__init__(message)

@@ -58,6 +58,10 @@ SECTIONS: dict[str, dict[str, Param]] = {
         "progress_every": Param(2.0, "wall-clock seconds between progress lines", low=0.0,
                                 unit="s"),
         "plots": Param(True, "draw the plots into plots/ when the run ends", kind=bool),
+        "checkpoint_every": Param(0.5, "simulated time between checkpoints (0: none)", low=0.0,
+                                  unit="s"),
+        "checkpoint_wall_every": Param(600.0, "wall-clock time between checkpoints (0: none)",
+                                       low=0.0, unit="s"),
         "plot_times": Param([], "times of the particle snapshots to draw (none: six spread "
                                 "over the run)", kind=list, low=0.0, unit="s"),
     },

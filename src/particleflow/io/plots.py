@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import json
 import os
-import xml.etree.ElementTree as ElementTree
 from pathlib import Path
 
 import meshio
@@ -19,6 +18,7 @@ from matplotlib.figure import Figure
 
 from .atomic import temporary_sibling
 from .probe_table import read_probes
+from .snapshots import read_index
 
 SNAPSHOT_PANELS = 6
 
@@ -71,11 +71,7 @@ def elevation_histories(folder: Path, manifest: dict, table: dict) -> Path | Non
 
 
 def snapshot_index(folder: Path) -> list[tuple[float, Path]]:
-    index = folder / "snapshots.pvd"
-    if not index.exists():
-        return []
-    root = ElementTree.parse(index).getroot()
-    return [(float(d.get("timestep")), folder / d.get("file")) for d in root.iter("DataSet")]
+    return [(t, folder / name) for t, name in read_index(folder)]
 
 
 def chosen_snapshots(entries, times) -> list[tuple[float, Path]]:

@@ -3,19 +3,28 @@
 from __future__ import annotations
 
 import csv
+import io
+import json
+import os
+import shutil
+import signal
 import sys
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
+import meshio
+
 from ..core.registry import default_registry
 from ..solver.simulation import single_threaded_blas
-from .atomic import write_atomic
+from .atomic import temporary_sibling, write_atomic
 from .case_file import Case, build_simulation
 from .manifest import build_manifest, dumps
 from .plots import plot_run
 from .probe_table import read_probes  # noqa: F401  (re-exported: the run folder's reader)
-from .snapshots import SnapshotSeries
+from .checkpoint import checkpoint_folder, latest_checkpoint, restore_checkpoint, write_checkpoint
+from .snapshots import SnapshotSeries, snapshot_mesh
 
 STEP_COLUMNS = ("step", "time", "ms_per_step", "ppe_iterations", "ppe_residual", "surface")
 
@@ -71,59 +80,207 @@ def prepare_folder(out: Path, overwrite: bool) -> Path:
     return out
 
 
+class _Table:
+    """A CSV written in whole lines: rows gather in memory and reach the file in one write
+    per flush, so a run killed at any moment leaves a file that is valid up to its last line."""
+
+    def __init__(self, path: Path, header, append: bool):
+        self.path = path
+        self.file = open(path, "a" if append else "w", newline="")
+        self.pending = io.StringIO()
+        self.writer = csv.writer(self.pending)
+        if not append:
+            self.writer.writerow(header)
+            self.flush()
+
+    def row(self, values) -> None:
+        self.writer.writerow(values)
+
+    def flush(self) -> None:
+        text = self.pending.getvalue()
+        if text:
+            self.file.write(text)
+            self.pending.seek(0)
+            self.pending.truncate()
+        self.file.flush()
+
+    def close(self) -> None:
+        self.flush()
+        self.file.close()
+
+
+def _keep_rows_up_to(path: Path, step: int) -> None:
+    """Cut a step-indexed CSV back to the rows of steps <= ``step`` (for a resume); a last
+    line cut short by a kill is dropped with the rest."""
+    lines = path.read_text().splitlines(keepends=True) if path.exists() else []
+    if not lines:
+        return
+    width = lines[0].count(",")
+    kept = [lines[0]]
+    for line in lines[1:]:
+        fields = line.rstrip("\r\n").split(",")
+        if not line.endswith("\n") or len(fields) != width + 1:
+            break
+        try:
+            if int(fields[0]) > step:
+                break
+        except ValueError:
+            break
+        kept.append(line)
+    write_atomic(path, "".join(kept))
+
+
+class _Signals:
+    """SIGINT and SIGTERM set a flag that the step loop reads between steps (only in the
+    main thread: a run inside a Dask worker thread keeps the process's handlers)."""
+
+    def __init__(self):
+        self.caught: str | None = None
+        self._saved = {}
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self._saved[sig] = signal.signal(sig, self._catch)
+        return self
+
+    def _catch(self, number, frame) -> None:
+        self.caught = signal.Signals(number).name
+
+    def __exit__(self, *exc) -> None:
+        for sig, handler in self._saved.items():
+            signal.signal(sig, handler)
+
+
+def resume_run(folder: str | Path, progress: bool = True, stream=sys.stderr) -> RunResult:
+    """Go on with the run in ``folder`` from its newest readable checkpoint to its end time."""
+    from ..core.errors import CaseError
+    from .case_file import case_from_text
+
+    folder = Path(folder)
+    try:
+        manifest = json.loads((folder / "manifest.json").read_text())
+    except (OSError, ValueError):
+        raise CaseError("--resume", f"{folder} holds no readable run (manifest.json)") from None
+    case = case_from_text(manifest["case_text"], manifest.get("overrides", []),
+                          source=manifest.get("case_source", "<manifest>"))
+    return run_case(case, folder, progress=progress, stream=stream, resume=True)
+
+
 def run_case(case: Case, out: str | Path, progress: bool = True, overwrite: bool = False,
-             stream=sys.stderr) -> RunResult:
+             stream=sys.stderr, resume: bool = False) -> RunResult:
+    """Run ``case`` into the folder ``out``; with ``resume``, go on from its last checkpoint.
+
+    Checkpoints every ``output.checkpoint_every`` s of simulated time and every
+    ``output.checkpoint_wall_every`` s of wall time; SIGINT or SIGTERM writes one, flushes the
+    tables and raises :class:`RunInterrupted`; a failing step keeps the last checkpoint, writes
+    ``failed_state.vtu`` and re-raises.
+    """
+    from ..core.errors import CaseError, RunInterrupted, SimulationError
+
     registry = default_registry()
-    folder = prepare_folder(Path(out), overwrite)
+    folder = prepare_folder(Path(out), overwrite or resume)
     sim = build_simulation(case)
-    manifest = build_manifest(case, sim, registry)
-    write_atomic(folder / "manifest.json", dumps(manifest))
     output = case.values["output"]
-    snapshots = SnapshotSeries(folder) if output["snapshots"] else None
+    names = [p.name for p in sim.probes]
+    if resume:
+        found = latest_checkpoint(folder)
+        if found is None:
+            raise CaseError("--resume", f"{folder / 'checkpoints'} holds no readable "
+                                        f"checkpoint; run the case again with --overwrite")
+        path, arrays = found
+        restore_checkpoint(sim, arrays)
+        manifest = json.loads((folder / "manifest.json").read_text())
+        manifest.setdefault("resumed", []).append(
+            {"from_step": int(sim.state.step), "checkpoint": path.name})
+        for table in ("probes.csv", "steps.csv"):
+            _keep_rows_up_to(folder / table, sim.state.step)
+    else:
+        shutil.rmtree(checkpoint_folder(folder), ignore_errors=True)
+        (folder / "failed_state.vtu").unlink(missing_ok=True)
+        manifest = build_manifest(case, sim, registry)
+    manifest["status"] = "running"
+    write_atomic(folder / "manifest.json", dumps(manifest))
+    snapshots = None
+    if output["snapshots"]:
+        snapshots = SnapshotSeries(folder, resume_at=sim.state.time if resume else None)
     snapshot_every = max(1, int(round(output["every"] / sim.settings.dt)))
+    checkpoint_steps = (max(1, int(round(output["checkpoint_every"] / sim.settings.dt)))
+                        if output["checkpoint_every"] > 0 else 0)
+    wall_every = output["checkpoint_wall_every"]
     meter = Progress(sim.steps_total, output["progress_every"] if progress else 0.0, stream)
     started = time.perf_counter()
-    names = [p.name for p in sim.probes]
-    with open(folder / "probes.csv", "w", newline="") as probe_file, \
-            open(folder / "steps.csv", "w", newline="") as step_file, single_threaded_blas():
-        probe_csv, step_csv = csv.writer(probe_file), csv.writer(step_file)
-        probe_csv.writerow(["step", "time"] + names)
-        step_csv.writerow(STEP_COLUMNS)
-        sim.read_probes()
-        probe_csv.writerow([0, 0.0] + [repr(v) for v in sim.probe_values])
-        if snapshots:
-            snapshots.write(sim.state)
-        last_flush = time.perf_counter()
-        status = "failed"
-        try:
+    probes = _Table(folder / "probes.csv", ["step", "time"] + names, append=resume)
+    steps = _Table(folder / "steps.csv", STEP_COLUMNS, append=resume)
+    step_ms = 0.0
+
+    def checkpoint() -> None:
+        probes.flush(), steps.flush()  # the tables reach the checkpoint's step first
+        write_checkpoint(folder, sim)
+
+    status = "failed"
+    try:
+        with single_threaded_blas(), _Signals() as signals:
+            if not resume:
+                sim.read_probes()
+                probes.row([0, 0.0] + [repr(v) for v in sim.probe_values])
+                if snapshots:
+                    snapshots.write(sim.state)
+            last_flush = last_checkpoint = time.perf_counter()
             while not sim.finished:
                 tick = time.perf_counter()
-                sim.step()
+                try:
+                    sim.step()
+                except SimulationError:
+                    _write_failed_state(folder, sim)
+                    raise
                 step_ms = (time.perf_counter() - tick) * 1e3
                 state = sim.state
-                probe_csv.writerow([state.step, repr(state.time)]
-                                   + [repr(v) for v in sim.probe_values])
+                probes.row([state.step, repr(state.time)] + [repr(v) for v in sim.probe_values])
                 info = sim.solve_info
-                step_csv.writerow([state.step, repr(state.time), f"{step_ms:.3f}",
-                                   info.iterations if info else 0,
-                                   f"{info.residual:.3e}" if info else "nan",
-                                   int(state.surface.sum())])
+                steps.row([state.step, repr(state.time), f"{step_ms:.3f}",
+                           info.iterations if info else 0,
+                           f"{info.residual:.3e}" if info else "nan", int(state.surface.sum())])
                 if snapshots and state.step % snapshot_every == 0:
                     snapshots.write(state)
-                if time.perf_counter() - last_flush > 1.0:
-                    probe_file.flush(), step_file.flush()
-                    last_flush = time.perf_counter()
+                now = time.perf_counter()
+                if ((checkpoint_steps and state.step % checkpoint_steps == 0)
+                        or (wall_every > 0 and now - last_checkpoint >= wall_every)):
+                    checkpoint()
+                    last_checkpoint = now
+                if now - last_flush > 1.0:
+                    probes.flush(), steps.flush()
+                    last_flush = now
                 meter.update(sim, step_ms)
+                if signals.caught:
+                    checkpoint()
+                    status = "interrupted"
+                    raise RunInterrupted(
+                        f"stopped by {signals.caught} at step {state.step} (t = "
+                        f"{state.time:.6g} s); checkpoint written. Resume with: particleflow "
+                        f"run --resume {folder}", signals.caught, folder)
             status = "finished"
-        finally:
-            probe_file.flush(), step_file.flush()
-            manifest["status"] = status
-            manifest["steps"] = int(sim.state.step)
-            manifest["end_time_reached"] = float(sim.state.time)
-            manifest["wall_seconds"] = time.perf_counter() - started
-            write_atomic(folder / "manifest.json", dumps(manifest))
+    finally:
+        probes.close(), steps.close()
+        manifest["status"] = status
+        manifest["steps"] = int(sim.state.step)
+        manifest["end_time_reached"] = float(sim.state.time)
+        manifest["wall_seconds"] = (manifest.get("wall_seconds", 0.0) if resume else 0.0) \
+            + time.perf_counter() - started
+        write_atomic(folder / "manifest.json", dumps(manifest))
     if progress:
-        meter.update(sim, step_ms if sim.state.step else 0.0, force=True)
+        meter.update(sim, step_ms, force=True)
     if output["plots"]:
         plot_run(folder)
     return RunResult(folder, sim.state.step, time.perf_counter() - started, sim)
+
+
+def _write_failed_state(folder: Path, sim) -> None:
+    """The particles as the failing step left them, for a look in ParaView."""
+    try:
+        target = folder / "failed_state.vtu"
+        tmp = temporary_sibling(target)
+        meshio.write(tmp, snapshot_mesh(sim.state), file_format="vtu")
+        os.replace(tmp, target)
+    except Exception:  # noqa: BLE001 - the diagnostic of the failure matters more
+        pass

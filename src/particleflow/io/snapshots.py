@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import xml.etree.ElementTree as ElementTree
 from pathlib import Path
 
 import meshio
@@ -35,10 +36,15 @@ def snapshot_mesh(state) -> meshio.Mesh:
 class SnapshotSeries:
     """``snapshots/snapshot_NNNNNN.vtu`` plus ``snapshots.pvd`` listing them with their times."""
 
-    def __init__(self, folder: Path):
+    def __init__(self, folder: Path, resume_at: float | None = None):
+        """A new series, or with ``resume_at`` the existing one up to that time (a resumed
+        run writes the later snapshots again)."""
         self.folder = Path(folder)
         (self.folder / "snapshots").mkdir(parents=True, exist_ok=True)
         self.entries: list[tuple[float, str]] = []
+        if resume_at is not None:
+            self.entries = [(t, name) for t, name in read_index(self.folder)
+                            if t <= resume_at * (1 + 1e-12) + 1e-12]
 
     def write(self, state) -> Path:
         name = f"snapshots/snapshot_{state.step:07d}.vtu"
@@ -57,3 +63,12 @@ class SnapshotSeries:
                   for t, name in self.entries]
         lines += ["  </Collection>", "</VTKFile>", ""]
         write_atomic(self.folder / "snapshots.pvd", "\n".join(lines))
+
+
+def read_index(folder: Path) -> list[tuple[float, str]]:
+    """The (time, file) entries of a run folder's snapshots.pvd (none if it is missing)."""
+    index = Path(folder) / "snapshots.pvd"
+    if not index.exists():
+        return []
+    root = ElementTree.parse(index).getroot()
+    return [(float(d.get("timestep")), d.get("file")) for d in root.iter("DataSet")]

@@ -96,7 +96,7 @@ def _client(scheduler: str | None, workers: int | None):
     if scheduler:
         return Client(scheduler, timeout="30s"), None
     cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
-                           processes=True, dashboard_address=None)
+                           processes=True, dashboard_address=":0")
     return Client(cluster), cluster
 
 
@@ -130,6 +130,9 @@ def run_study(study: Study, out: str | Path, scheduler: str | None = None,
         cluster = None
         if own_client:
             client, cluster = _client(scheduler, workers)
+            if progress:
+                print(f"study {study.name}: Dask dashboard at {client.dashboard_link}",
+                      file=stream)
         try:
             _run_cases(client, study, out, todo, result, progress, progress_every, stream, wait)
         finally:

@@ -56,8 +56,39 @@ class AmgCG(LinearSolver):
     def setup(self):
         self._hierarchy = None
         self._levels = None
+        self._built_from = None
         self._age = 0
         self._fresh_iterations = 0
+
+    def _build(self, matrix) -> None:
+        with _seeded_global_random():
+            self._hierarchy = pyamg.smoothed_aggregation_solver(matrix, symmetry="symmetric",
+                                                                max_coarse=50)
+        self._levels = flatten(self._hierarchy) if self.cycle == "compiled" else None
+        self._built_from = matrix.copy()
+        self._age = 0
+
+    def checkpoint_state(self) -> dict:
+        """The matrix the hierarchy was built from and its age: a resumed run rebuilds the
+        same hierarchy (the build is seeded) and keeps the rebuild schedule."""
+        if self._hierarchy is None:
+            return {}
+        m = self._built_from
+        return {"indptr": m.indptr, "indices": m.indices, "data": m.data,
+                "shape": np.asarray(m.shape), "age": np.asarray(self._age),
+                "fresh_iterations": np.asarray(self._fresh_iterations)}
+
+    def restore_state(self, arrays: dict) -> None:
+        if not arrays:
+            self.setup()
+            return
+        import scipy.sparse as sp
+
+        shape = tuple(int(v) for v in arrays["shape"])
+        self._build(sp.csr_matrix((arrays["data"], arrays["indices"], arrays["indptr"]),
+                                  shape=shape))
+        self._age = int(arrays["age"])
+        self._fresh_iterations = int(arrays["fresh_iterations"])
 
     def _needs_rebuild(self, matrix) -> bool:
         h = self._hierarchy
@@ -67,11 +98,7 @@ class AmgCG(LinearSolver):
         start = time.perf_counter()
         rebuilt = self._needs_rebuild(matrix)
         if rebuilt:
-            with _seeded_global_random():
-                self._hierarchy = pyamg.smoothed_aggregation_solver(matrix, symmetry="symmetric",
-                                                                    max_coarse=50)
-            self._levels = flatten(self._hierarchy) if self.cycle == "compiled" else None
-            self._age = 0
+            self._build(matrix)
         setup = time.perf_counter() - start
         if self.cycle == "compiled":
             x = np.array(x0, dtype=np.float64)

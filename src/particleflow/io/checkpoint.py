@@ -1,0 +1,108 @@
+"""Checkpoints: the whole state a run needs to go on, as plain arrays in a .npz (no pickle).
+
+``checkpoints/step_NNNNNNNNN.npz`` holds the particle state (positions, velocities, kinds,
+pressure for the warm start, number density, surface mask, reference positions, time, step),
+the neighbour lists the next step's explicit stage reuses, and whatever each component carries
+between steps (``Component.checkpoint_state``: the AMG solver's build matrix and rebuild age).
+Probes read the state afresh each step and the motion is a function of time, so nothing else
+is needed for a resumed run to repeat the uninterrupted one to the last bit.
+
+Each file is written to a temporary name and renamed, so a checkpoint is complete or absent;
+the newest ``keep`` are kept. Loading uses ``allow_pickle=False``: a checkpoint is data only.
+"""
+
+from __future__ import annotations
+
+import os
+import zipfile
+from pathlib import Path
+
+import numpy as np
+
+from ..core.neighbors import Neighbors
+from .atomic import temporary_sibling
+
+FORMAT = 1
+STATE_FIELDS = ("position", "velocity", "kind", "pressure", "number_density", "surface",
+                "reference_position")
+
+
+def checkpoint_folder(run_folder: str | Path) -> Path:
+    return Path(run_folder) / "checkpoints"
+
+
+def write_checkpoint(run_folder: str | Path, sim, keep: int = 2) -> Path:
+    state = sim.state
+    arrays = {f"state.{name}": getattr(state, name) for name in STATE_FIELDS}
+    arrays["state.time"] = np.asarray(state.time, dtype=np.float64)
+    arrays["state.step"] = np.asarray(state.step, dtype=np.int64)
+    arrays["format"] = np.asarray(FORMAT)
+    if sim.neighbors is not None:
+        arrays["neighbors.indptr"] = sim.neighbors.indptr
+        arrays["neighbors.indices"] = sim.neighbors.indices
+        arrays["neighbors.radius"] = np.asarray(sim.neighbors.radius, dtype=np.float64)
+    for family, component in sim.components.items():
+        for key, value in component.checkpoint_state().items():
+            arrays[f"component.{family}.{key}"] = np.asarray(value)
+    folder = checkpoint_folder(run_folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    target = folder / f"step_{state.step:09d}.npz"
+    tmp = temporary_sibling(target)
+    with open(tmp, "wb") as handle:
+        np.savez(handle, **arrays)
+        handle.flush()
+        os.fsync(handle.fileno())
+    os.replace(tmp, target)
+    for old in sorted(folder.glob("step_*.npz"))[:-keep]:
+        old.unlink(missing_ok=True)
+    return target
+
+
+def checkpoints(run_folder: str | Path) -> list[Path]:
+    """The run's checkpoints, oldest first."""
+    return sorted(checkpoint_folder(run_folder).glob("step_*.npz"))
+
+
+def read_checkpoint(path: str | Path) -> dict[str, np.ndarray]:
+    """Every array of a checkpoint; ValueError if the file is damaged or of another format."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {key: data[key] for key in data.files}
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as error:
+        raise ValueError(f"checkpoint {path} cannot be read: {error}") from None
+    if int(arrays.get("format", -1)) != FORMAT:
+        raise ValueError(f"checkpoint {path} is not of format {FORMAT}")
+    return arrays
+
+
+def latest_checkpoint(run_folder: str | Path) -> tuple[Path, dict] | None:
+    """The newest checkpoint that reads back whole (a damaged one is skipped), or None."""
+    for path in reversed(checkpoints(run_folder)):
+        try:
+            return path, read_checkpoint(path)
+        except ValueError:
+            continue
+    return None
+
+
+def restore_checkpoint(sim, arrays: dict[str, np.ndarray]) -> None:
+    """Put a checkpoint's state into a simulation built from the same case."""
+    state = sim.state
+    if arrays["state.kind"].shape != state.kind.shape or not np.array_equal(
+            arrays["state.kind"], state.kind):
+        raise ValueError("the checkpoint's particles do not match the case (another case, or "
+                         "the case file changed)")
+    for name in STATE_FIELDS:
+        setattr(state, name, arrays[f"state.{name}"].copy())
+    state.time = float(arrays["state.time"])
+    state.step = int(arrays["state.step"])
+    if "neighbors.indptr" in arrays:
+        sim.neighbors = Neighbors(arrays["neighbors.indptr"].copy(),
+                                  arrays["neighbors.indices"].copy(),
+                                  float(arrays["neighbors.radius"]))
+    for family, component in sim.components.items():
+        prefix = f"component.{family}."
+        component.restore_state({key[len(prefix):]: value for key, value in arrays.items()
+                                 if key.startswith(prefix)})
+    sim.refresh_masks()
+    sim.read_probes()

@@ -1,0 +1,98 @@
+"""Checkpoints and resume: a run stopped by SIGINT, or killed by SIGKILL, and resumed gives
+the probe series of the uninterrupted run to the last bit."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from particleflow.io.case_file import load_case
+from particleflow.io.checkpoint import checkpoints, read_checkpoint
+from particleflow.io.runner import resume_run, run_case
+
+from cases import EXAMPLES
+
+#: the coarse sloshing case at 20 mm, 2 s (2,000 steps of 1 ms): long enough to be stopped
+#: mid-way, with a checkpoint every 0.2 s
+SETTINGS = ["case.spacing=0.02", "geometry.tank.height=0.5", "geometry.tank.fill_depth=0.24",
+            "time.dt=1e-3", "time.end=2.0", "output.every=0.25", "output.progress_every=0",
+            "output.plots=false", "output.checkpoint_every=0.2"]
+CASE = EXAMPLES / "sloshing_coarse.toml"
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory) -> Path:
+    folder = tmp_path_factory.mktemp("whole") / "run"
+    run_case(load_case(CASE, SETTINGS), folder, progress=False)
+    return folder
+
+
+def _start(folder: Path) -> subprocess.Popen:
+    args = [sys.executable, "-m", "particleflow.cli", "run", str(CASE), "--out", str(folder)]
+    for item in SETTINGS:
+        args += ["--set", item]
+    return subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _wait_for_checkpoint(folder: Path, process, at_least: int, timeout: float = 120.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        done = [int(p.stem.split("_")[1]) for p in checkpoints(folder)]
+        if done and max(done) >= at_least:
+            return
+        if process.poll() is not None:
+            pytest.fail(f"the run ended before checkpoint {at_least}: {process.stderr.read()}")
+        time.sleep(0.01)
+    pytest.fail("no checkpoint in time")
+
+
+def test_sigint_writes_a_checkpoint_and_the_resumed_run_is_identical(tmp_path, uninterrupted):
+    folder = tmp_path / "run"
+    process = _start(folder)
+    _wait_for_checkpoint(folder, process, 200)
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=120)
+    assert process.returncode == 130, err
+    assert "Resume with: particleflow run --resume" in err
+    stopped = max(int(p.stem.split("_")[1]) for p in checkpoints(folder))
+    assert 200 <= stopped < 2000
+    lines = (folder / "probes.csv").read_text().splitlines()
+    assert int(lines[-1].split(",")[0]) == stopped  # flushed up to the checkpoint's step
+    resume_run(folder, progress=False)
+    assert (folder / "probes.csv").read_text() == (uninterrupted / "probes.csv").read_text()
+    snapshots = sorted(p.name for p in (folder / "snapshots").glob("*.vtu"))
+    assert snapshots == sorted(p.name for p in (uninterrupted / "snapshots").glob("*.vtu"))
+    assert ((folder / "snapshots.pvd").read_text()
+            == (uninterrupted / "snapshots.pvd").read_text())
+
+
+def test_after_sigkill_every_file_is_whole_and_resume_repeats_the_run(tmp_path, uninterrupted):
+    folder = tmp_path / "run"
+    process = _start(folder)
+    _wait_for_checkpoint(folder, process, 400)
+    time.sleep(0.3)  # into the steps after the checkpoint
+    process.kill()
+    process.communicate(timeout=60)
+    for path in checkpoints(folder):
+        read_checkpoint(path)  # complete, or it would not be there
+    assert not list((folder / "checkpoints").glob("*.tmp*"))
+    text = (folder / "probes.csv").read_text()
+    assert text.endswith("\n")
+    width = text.splitlines()[0].count(",")
+    assert all(line.count(",") == width for line in text.splitlines())
+    resume_run(folder, progress=False)
+    assert (folder / "probes.csv").read_text() == (uninterrupted / "probes.csv").read_text()
+
+
+def test_checkpoint_holds_the_state_and_loads_without_pickle(uninterrupted):
+    arrays = read_checkpoint(checkpoints(uninterrupted)[-1])
+    assert int(arrays["state.step"]) == 2000 and np.isclose(float(arrays["state.time"]), 2.0)
+    assert arrays["state.position"].dtype == np.float64
+    assert "component.linear_solver.indptr" in arrays and "neighbors.indices" in arrays
+    assert len(checkpoints(uninterrupted)) == 2  # the newest two are kept
