@@ -52,16 +52,19 @@ def _wait_for_checkpoint(folder: Path, process, at_least: int, timeout: float = 
     pytest.fail("no checkpoint in time")
 
 
-def test_sigint_writes_a_checkpoint_and_the_resumed_run_is_identical(tmp_path, uninterrupted):
+@pytest.mark.parametrize("sent, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)],
+                         ids=["SIGINT", "SIGTERM"])
+def test_a_signal_writes_a_checkpoint_and_the_resumed_run_is_identical(tmp_path, uninterrupted,
+                                                                      sent, code):
     folder = tmp_path / "run"
     process = _start(folder)
-    _wait_for_checkpoint(folder, process, 200)
-    process.send_signal(signal.SIGINT)
+    _wait_for_checkpoint(folder, process, 1000)  # halfway
+    process.send_signal(sent)
     _, err = process.communicate(timeout=120)
-    assert process.returncode == 130, err
-    assert "Resume with: particleflow run --resume" in err
+    assert process.returncode == code, err
+    assert f"stopped by {sent.name}" in err and "Resume with: particleflow run --resume" in err
     stopped = max(int(p.stem.split("_")[1]) for p in checkpoints(folder))
-    assert 200 <= stopped < 2000
+    assert 1000 <= stopped < 2000
     lines = (folder / "probes.csv").read_text().splitlines()
     assert int(lines[-1].split(",")[0]) == stopped  # flushed up to the checkpoint's step
     resume_run(folder, progress=False)

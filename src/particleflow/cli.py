@@ -13,10 +13,10 @@ def _run(args) -> int:
     from .io.runner import resume_run, run_case
 
     if args.resume:
-        if args.case or args.set or args.out:
-            raise CaseError("--resume", "takes only the run folder: the case, its overrides "
-                                        "and the folder are the run's own")
-        result = resume_run(args.resume, progress=not args.quiet)
+        if args.case or args.out:
+            raise CaseError("--resume", "takes the run folder only: the case and the folder "
+                                        "are the run's own")
+        result = resume_run(args.resume, progress=not args.quiet, overrides=args.set or [])
     else:
         if not args.case:
             raise CaseError("case", "give a case file, or --resume RUNDIR")

@@ -51,6 +51,17 @@ SECTIONS: dict[str, dict[str, Param]] = {
         "compressibility": Param(0.0, "quasi-compressibility alpha of the PPE (0: incompressible)",
                                  low=0.0, high=1.0e-3, unit="1/Pa"),
     },
+    "health": {
+        "courant": Param(0.2, "largest |u| dt / l0 of the fluid", low=0.0, low_open=True),
+        "on_cfl": Param("warn", "a time step above the CFL bound: stop or warn", kind=str,
+                        choices=("stop", "warn")),
+        "ppe_residual": Param(1e-6, "largest relative residual of a converged PPE", low=0.0,
+                              low_open=True),
+        "on_ppe": Param("stop", "a PPE that did not converge: stop or warn", kind=str,
+                        choices=("stop", "warn")),
+        "domain_margin": Param(0.5, "fluid further outside the tank than this times its size "
+                                    "is lost", low=0.0, low_open=True),
+    },
     "output": {
         "every": Param(0.01, "simulated time between snapshots", low=0.0, low_open=True,
                        unit="s"),

@@ -17,6 +17,7 @@ from pathlib import Path
 import meshio
 
 from ..core.registry import default_registry
+from ..solver.health import Health
 from ..solver.simulation import single_threaded_blas
 from .atomic import temporary_sibling, write_atomic
 from .case_file import Case, build_simulation
@@ -26,6 +27,7 @@ from .probe_table import read_probes  # noqa: F401  (re-exported: the run folder
 from .checkpoint import checkpoint_folder, latest_checkpoint, restore_checkpoint, write_checkpoint
 from .snapshots import SnapshotSeries, snapshot_mesh
 
+WARNINGS_SHOWN = 10  # health warnings printed; all are counted in the manifest
 STEP_COLUMNS = ("step", "time", "ms_per_step", "ppe_iterations", "ppe_residual", "surface")
 
 
@@ -40,8 +42,8 @@ class RunResult:
 class Progress:
     """One line every ``every`` wall seconds: step, time, ms per step, PPE iterations, time left."""
 
-    def __init__(self, total_steps: int, every: float, stream=sys.stderr):
-        self.total, self.every, self.stream = total_steps, every, stream
+    def __init__(self, total_steps: int, every: float, stream=None):
+        self.total, self.every, self.stream = total_steps, every, stream or sys.stderr
         self.started = self.last = time.perf_counter()
         self.first_step = None
 
@@ -152,8 +154,16 @@ class _Signals:
             signal.signal(sig, handler)
 
 
-def resume_run(folder: str | Path, progress: bool = True, stream=sys.stderr) -> RunResult:
-    """Go on with the run in ``folder`` from its newest readable checkpoint to its end time."""
+#: what ``--resume --set`` may change: nothing that moves the run's steps or particles
+RESUME_OVERRIDABLE = ("health.", "output.", "time.end")
+
+
+def resume_run(folder: str | Path, progress: bool = True, stream=None,
+               overrides: list[str] = ()) -> RunResult:
+    """Go on with the run in ``folder`` from its newest readable checkpoint to its end time.
+
+    ``overrides`` may change the health options, the output and the end time (e.g. go on past
+    a CFL stop with ``health.on_cfl=warn``); anything else would not be the same run."""
     from ..core.errors import CaseError
     from .case_file import case_from_text
 
@@ -162,13 +172,17 @@ def resume_run(folder: str | Path, progress: bool = True, stream=sys.stderr) -> 
         manifest = json.loads((folder / "manifest.json").read_text())
     except (OSError, ValueError):
         raise CaseError("--resume", f"{folder} holds no readable run (manifest.json)") from None
-    case = case_from_text(manifest["case_text"], manifest.get("overrides", []),
+    for item in overrides:
+        if not item.strip().startswith(RESUME_OVERRIDABLE):
+            raise CaseError(item.split("=", 1)[0], "a resumed run may only change "
+                                                   + ", ".join(RESUME_OVERRIDABLE))
+    case = case_from_text(manifest["case_text"], manifest.get("overrides", []) + list(overrides),
                           source=manifest.get("case_source", "<manifest>"))
     return run_case(case, folder, progress=progress, stream=stream, resume=True)
 
 
 def run_case(case: Case, out: str | Path, progress: bool = True, overwrite: bool = False,
-             stream=sys.stderr, resume: bool = False) -> RunResult:
+             stream=None, resume: bool = False) -> RunResult:
     """Run ``case`` into the folder ``out``; with ``resume``, go on from its last checkpoint.
 
     Checkpoints every ``output.checkpoint_every`` s of simulated time and every
@@ -178,6 +192,7 @@ def run_case(case: Case, out: str | Path, progress: bool = True, overwrite: bool
     """
     from ..core.errors import CaseError, RunInterrupted, SimulationError
 
+    stream = stream or sys.stderr
     registry = default_registry()
     folder = prepare_folder(Path(out), overwrite or resume)
     sim = build_simulation(case)
@@ -209,6 +224,7 @@ def run_case(case: Case, out: str | Path, progress: bool = True, overwrite: bool
                         if output["checkpoint_every"] > 0 else 0)
     wall_every = output["checkpoint_wall_every"]
     meter = Progress(sim.steps_total, output["progress_every"] if progress else 0.0, stream)
+    health = Health.from_case(case.values["health"])
     started = time.perf_counter()
     probes = _Table(folder / "probes.csv", ["step", "time"] + names, append=resume)
     steps = _Table(folder / "steps.csv", STEP_COLUMNS, append=resume)
@@ -231,8 +247,12 @@ def run_case(case: Case, out: str | Path, progress: bool = True, overwrite: bool
                 tick = time.perf_counter()
                 try:
                     sim.step()
-                except SimulationError:
+                    for warning in health.check(sim):
+                        if sum(health.warnings.values()) <= WARNINGS_SHOWN:
+                            stream.write(f"warning: {warning}\n")
+                except SimulationError as error:
                     _write_failed_state(folder, sim)
+                    manifest["error"] = str(error)
                     raise
                 step_ms = (time.perf_counter() - tick) * 1e3
                 state = sim.state
@@ -263,6 +283,7 @@ def run_case(case: Case, out: str | Path, progress: bool = True, overwrite: bool
     finally:
         probes.close(), steps.close()
         manifest["status"] = status
+        manifest["health_warnings"] = dict(health.warnings)
         manifest["steps"] = int(sim.state.step)
         manifest["end_time_reached"] = float(sim.state.time)
         manifest["wall_seconds"] = (manifest.get("wall_seconds", 0.0) if resume else 0.0) \

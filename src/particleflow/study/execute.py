@@ -102,10 +102,11 @@ def _client(scheduler: str | None, workers: int | None):
 
 def run_study(study: Study, out: str | Path, scheduler: str | None = None,
               workers: int | None = None, client=None, progress: bool = True,
-              progress_every: float = 30.0, stream=sys.stderr) -> StudyResult:
+              progress_every: float = 30.0, stream=None) -> StudyResult:
     """Run every case not already finished; write results.csv and the plots."""
     from distributed import wait
 
+    stream = stream or sys.stderr
     out = Path(out)
     (out / "cases").mkdir(parents=True, exist_ok=True)
     write_atomic(out / "study.toml", study.source.read_text())

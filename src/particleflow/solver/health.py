@@ -1,0 +1,99 @@
+"""Checks after every step: non-finite values, particles that left the domain, a PPE that did
+not converge, a time step above the CFL bound of the current velocities.
+
+The first two are hard (the state is lost); the PPE and CFL checks are soft: ``on_ppe`` and
+``on_cfl`` choose between stopping (``"stop"``) and a warning (``"warn"``). A stop raises
+:class:`SimulationError` with the step, the time, the particles and the values; the runner
+then keeps the last good checkpoint and writes the bad state for a look.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..core.errors import SimulationError
+from ..core.state import FLUID
+
+SHOWN = 5  # particles named in a diagnostic
+
+
+def _particles(indices, position, values=None, unit="") -> str:
+    shown = []
+    for i in indices[:SHOWN]:
+        where = ", ".join(f"{x:.4g}" for x in position[i])
+        value = f": {values[i]:.4g} {unit}".rstrip() if values is not None else ""
+        shown.append(f"#{i} at ({where}) m{value}")
+    more = f" and {len(indices) - SHOWN} more" if len(indices) > SHOWN else ""
+    return "; ".join(shown) + more
+
+
+@dataclass
+class Health:
+    courant: float = 0.2
+    on_cfl: str = "warn"
+    ppe_residual: float = 1e-6
+    on_ppe: str = "stop"
+    domain_margin: float = 0.5
+    warnings: dict[str, int] = field(default_factory=lambda: {"cfl": 0, "ppe": 0})
+    _box: tuple | None = None
+
+    @classmethod
+    def from_case(cls, table: dict) -> "Health":
+        return cls(**table)
+
+    def check(self, sim) -> list[str]:
+        """Raise on a hard failure or a soft one set to stop; return the warnings."""
+        state, s = sim.state, sim.settings
+        where = f"step {state.step} (t = {state.time:.6g} s)"
+        fluid = state.kind == FLUID
+        for name in ("position", "velocity", "pressure"):
+            values = getattr(state, name)
+            bad = ~np.isfinite(values.reshape(state.count, -1)).all(axis=1)
+            if bad.any():
+                raise SimulationError(f"{where}: non-finite {name} at "
+                                      f"{np.count_nonzero(bad)} particles, "
+                                      f"#{np.flatnonzero(bad)[:SHOWN].tolist()}")
+        low, high = self._domain(state)
+        outside = np.flatnonzero(fluid & ((state.position < low) | (state.position > high))
+                                 .any(axis=1))
+        if outside.size:
+            box = " x ".join(f"[{a:.4g}, {b:.4g}]" for a, b in zip(low, high))
+            raise SimulationError(f"{where}: {outside.size} fluid particles left the domain "
+                                  f"{box} m: {_particles(outside, state.position)}")
+        found = []
+        info = sim.solve_info
+        if info is not None and info.residual > self.ppe_residual:
+            found.append(("ppe", f"{where}: the PPE did not converge: relative residual "
+                                 f"{info.residual:.3g} after {info.iterations} iterations "
+                                 f"(bound {self.ppe_residual:g})"))
+        speed = np.linalg.norm(state.velocity[fluid], axis=1) if fluid.any() else np.zeros(1)
+        fastest = int(np.argmax(speed))
+        number = speed[fastest] * s.dt / s.spacing
+        if number > self.courant:
+            index = np.flatnonzero(fluid)[fastest]
+            found.append(("cfl", f"{where}: time step {s.dt:g} s above the CFL bound "
+                                 f"(Courant number {number:.3g} > {self.courant:g}; |u| = "
+                                 f"{speed[fastest]:.4g} m/s at "
+                                 f"{_particles([index], state.position)}; the bound needs "
+                                 f"dt <= {self.courant * s.spacing / speed[fastest]:.3g} s)"))
+        warnings = []
+        for kind, message in found:
+            if (self.on_cfl if kind == "cfl" else self.on_ppe) == "stop":
+                raise SimulationError(message)
+            self.warnings[kind] += 1
+            warnings.append(message)
+        return warnings
+
+    def _domain(self, state):
+        """The tank's current box (its wall and dummy particles), widened by
+        ``domain_margin`` times its size on every side."""
+        boundary = state.kind != FLUID
+        if not boundary.any():
+            points = state.reference_position
+        else:
+            points = state.position[boundary]
+        low, high = points.min(axis=0), points.max(axis=0)
+        margin = self.domain_margin * np.maximum(high - low, 1e-12)
+        return low - margin, high + margin
