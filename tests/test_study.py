@@ -120,3 +120,23 @@ def test_scheduler_option_runs_on_a_separately_started_scheduler(tmp_path):
                 process.wait(timeout=20)
             except subprocess.TimeoutExpired:
                 process.kill()
+
+
+def test_a_rerun_resumes_an_unfinished_case_from_its_checkpoint(tmp_path, client):
+    path = write_study(tmp_path, 'include_base = false\n[set]\n'
+                                 '"output.checkpoint_every" = 0.05\n'
+                                 '[grid]\n"fluid.density" = [1000.0]\n')
+    out = tmp_path / "out"
+    run_study(load_study(path), out, client=client, progress=False)
+    folder = out / "cases" / "density=1000"
+    whole = (folder / "probes.csv").read_text()
+    # as a worker lost at t = 0.075 s would leave it: status running, checkpoint of step 100
+    manifest = json.loads((folder / "manifest.json").read_text())
+    manifest["status"] = "running"
+    (folder / "manifest.json").write_text(json.dumps(manifest))
+    (folder / "checkpoints" / "step_000000200.npz").unlink()
+    again = run_study(load_study(path), out, client=client, progress=False)
+    assert again.ran == ["density=1000"]
+    manifest = json.loads((folder / "manifest.json").read_text())
+    assert manifest["status"] == "finished" and manifest["resumed"][0]["from_step"] == 100
+    assert (folder / "probes.csv").read_text() == whole

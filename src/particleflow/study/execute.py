@@ -10,7 +10,8 @@ compiled code and owns its core), or any running scheduler by address. The study
     DIR/plots/               the study's plots
 
 A rerun skips every case whose folder holds a finished run of the same case (same
-fingerprint of its validated values) and runs the rest. One failing case never stops the
+fingerprint of its validated values), resumes an unfinished one from its last checkpoint, and
+runs the rest from the start. One failing case never stops the
 others: its error goes into its row. With ``--scheduler`` the workers write the run folders,
 so DIR must be a path the workers see (a shared file system).
 """
@@ -54,23 +55,41 @@ def run_one(base_text: str, base_source: str, overrides: dict, folder: str,
     import numba
 
     from ..analysis.run_metrics import run_metrics
-    from ..io.runner import run_case
+    from ..io.runner import resume_run, run_case
     from .spec import case_with_overrides
 
     numba.set_num_threads(1)  # one case per core; the worker's other cases queue behind it
     folder_path = Path(folder)
     folder_path.mkdir(parents=True, exist_ok=True)
+    resumable = _resumable(folder_path, record["fingerprint"])
     (folder_path / "error.txt").unlink(missing_ok=True)
     write_atomic(folder_path / "study_case.json", json.dumps(record, indent=1, default=str))
     started = time.perf_counter()
     try:
-        case = case_with_overrides(base_text, base_source, overrides)
-        run_case(case, folder_path, progress=False, overwrite=True)
+        if resumable:
+            resume_run(folder_path, progress=False)
+        else:
+            case = case_with_overrides(base_text, base_source, overrides)
+            run_case(case, folder_path, progress=False, overwrite=True)
         return {"status": FINISHED, **run_metrics(folder_path, **metrics)}
     except Exception as error:  # noqa: BLE001 - any failure of one case becomes its row
         write_atomic(folder_path / "error.txt", traceback.format_exc())
         return {"status": FAILED, "error": f"{type(error).__name__}: {error}",
                 "wall_seconds": time.perf_counter() - started}
+
+
+def _resumable(folder: Path, fingerprint: str) -> bool:
+    """An unfinished run of this very case (stopped, or its worker lost) with a checkpoint:
+    the rerun goes on from there instead of from the start."""
+    from ..io.checkpoint import checkpoints
+
+    try:
+        manifest = json.loads((folder / "manifest.json").read_text())
+        asked = json.loads((folder / "study_case.json").read_text())
+    except (OSError, ValueError):
+        return False
+    return (manifest.get("status") in ("running", "interrupted")
+            and asked.get("fingerprint") == fingerprint and bool(checkpoints(folder)))
 
 
 @dataclass
