@@ -77,10 +77,12 @@ class StudyCase:
 
     @property
     def fingerprint(self) -> str:
-        """A digest of everything the case ran with: a rerun reuses a folder only if it
-        matches."""
-        text = json.dumps(self.case.values if self.case else self.overrides, sort_keys=True,
-                          default=str)
+        """A digest of everything the case's results depend on: a rerun reuses a folder only
+        if it matches. The output and health sections are left out: snapshot cadence, plots,
+        checkpoints and health options do not change what a finished run computed."""
+        values = ({k: v for k, v in self.case.values.items() if k not in ("output", "health")}
+                  if self.case else self.overrides)
+        text = json.dumps(values, sort_keys=True, default=str)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
