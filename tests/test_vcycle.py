@@ -66,8 +66,7 @@ def test_compiled_cg_matches_pyamgs_cg(hierarchy):
     matrix, built = hierarchy
     rhs = np.random.default_rng(2).normal(size=matrix.shape[0])
     x = np.zeros_like(rhs)
-    iterations = vcycle_cg(matrix.indptr, matrix.indices, matrix.data, rhs, x, flatten(built),
-                           1e-10, 200)
+    iterations = vcycle_cg(matrix, rhs, x, flatten(built), 1e-10, 200)
     residuals = []
     reference, _ = pyamg.krylov.cg(matrix, rhs, x0=np.zeros_like(rhs), tol=1e-10, maxiter=200,
                                    M=built.aspreconditioner(cycle="V"), residuals=residuals)

@@ -102,10 +102,8 @@ class AmgCG(LinearSolver):
         setup = time.perf_counter() - start
         if self.cycle == "compiled":
             x = np.array(x0, dtype=np.float64)
-            iterations = int(vcycle_cg(matrix.indptr, matrix.indices,
-                                       matrix.data.astype(np.float64, copy=False),
-                                       np.ascontiguousarray(rhs, dtype=np.float64), x,
-                                       self._levels, self.tolerance, self.max_iterations))
+            iterations = vcycle_cg(matrix, rhs, x, self._levels, self.tolerance,
+                                   self.max_iterations)
         else:
             residuals = []
             x, _ = pyamg.krylov.cg(matrix, rhs, x0=x0, tol=self.tolerance,
