@@ -17,7 +17,11 @@ from .loops import squared_distance
 
 @dataclass
 class Neighbors:
-    """CSR neighbour lists: the neighbours of i are ``indices[indptr[i]:indptr[i + 1]]``."""
+    """CSR neighbour lists: the neighbours of i are ``indices[indptr[i]:indptr[i + 1]]``.
+
+    Both arrays are uint32: with unsigned indices numba drops the wrap-around handling it adds
+    to every signed array access, which made the pair loops markedly faster
+    (docs/performance.md); 2^32 pairs are far beyond one machine's cases."""
 
     indptr: np.ndarray
     indices: np.ndarray
@@ -71,7 +75,7 @@ def _search(position, radius, low, counts, start, order, width):
     """
     n, dim = position.shape
     r2 = radius * radius
-    buffer = np.empty((n, width), dtype=np.int64)
+    buffer = np.empty((n, width), dtype=np.uint32)
     count = np.zeros(n, dtype=np.int64)
     for s in nb.prange(n):
         i = order[s]
@@ -98,13 +102,13 @@ def _search(position, radius, low, counts, start, order, width):
                         buffer[i, found] = j
                     found += 1
         count[i] = found
-    indptr = np.zeros(n + 1, dtype=np.int64)
+    indptr = np.zeros(n + 1, dtype=np.uint32)
     for i in range(n):
         indptr[i + 1] = indptr[i] + min(count[i], width)
-    indices = np.empty(indptr[n], dtype=np.int64)
+    indices = np.empty(indptr[n], dtype=np.uint32)
     for i in nb.prange(n):
-        head = indptr[i]
-        for a in range(indptr[i + 1] - head):
+        head = np.int64(indptr[i])  # signed: p - 1 below must not become unsigned
+        for a in range(np.int64(indptr[i + 1]) - head):
             # insertion keeps each list sorted by particle index
             j = buffer[i, a]
             p = head + a
