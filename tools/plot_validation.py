@@ -6,12 +6,16 @@
     python tools/plot_validation.py alternation RUNDIR [--probe P1] [--window 0.5]
     python tools/plot_validation.py summary RUNDIR [RUNDIR ...] --labels A B [--after 2.33] [--smooth 0.01]
     python tools/plot_validation.py snapshots RUNDIR [RUNDIR ...] --labels A B --time 5.4 --out PNG
+    python tools/plot_validation.py difference RUNDIR_A RUNDIR_B [--smooth 0.01] [--window 0.5]
 
 ``peaks`` prints, per excitation period, the largest pressure at each probe and the largest
 elevation at each gauge (a markdown table); ``sloshing`` overlays the probe histories of
 several runs (e.g. two settings, or several resolutions); ``alternation`` prints, per time
 window, the mean pressure at a probe and how much it alternates from step to step (the mean of
-|P_k - (P_{k-1} + P_{k+1})/2| over the window; probes.csv holds every step).
+|P_k - (P_{k-1} + P_{k+1})/2| over the window; probes.csv holds every step); ``difference``
+prints, per time window, how far two runs of the same case have moved apart at each probe (the
+largest |a - b| against the largest |a|): two settings whose difference grows like that of two
+runs differing only by round-off are the same physics.
 """
 
 from __future__ import annotations
@@ -133,6 +137,31 @@ def alternation(args) -> None:
         print(f"| {start:.1f}-{start + args.window:.1f} | {q.mean():.0f} | {odd:.0f} |")
 
 
+def difference(args) -> None:
+    first, second = read_probes(args.runs[0]), read_probes(args.runs[1])
+    n = min(first["time"].size, second["time"].size)
+    t = first["time"][:n]
+    probes = [p for p in _manifest(args.runs[0])["case"]["probes"]
+              if p["type"] in ("pressure", "elevation")]
+    print("| window (s) | " + " | ".join(
+        f"{p['name']}: max diff / max ({'Pa' if p['type'] == 'pressure' else 'm'})"
+        for p in probes) + " |")
+    print("|---" * (len(probes) + 1) + "|")
+    columns = []
+    for p in probes:
+        a, b = first[p["name"]][:n], second[p["name"]][:n]
+        if p["type"] == "pressure":
+            a, b = moving_mean(t, a, args.smooth), moving_mean(t, b, args.smooth)
+        columns.append((p["type"], a, b))
+    for start in np.arange(0.0, t[-1] - 1e-9, args.window):
+        window = (t >= start) & (t < start + args.window)
+        cells = [(f"{np.nanmax(np.abs(a - b)[window]):.0f} / {np.nanmax(np.abs(a)[window]):.0f}"
+                  if kind == "pressure" else
+                  f"{np.nanmax(np.abs(a - b)[window]):.4f} / {np.nanmax(np.abs(a)[window]):.3f}")
+                 for kind, a, b in columns]
+        print(f"| {start:.1f}-{start + args.window:.1f} | " + " | ".join(cells) + " |")
+
+
 def summary(args) -> None:
     """One row per run: the largest value of every probe after ``--after`` s (a markdown table);
     pressures first averaged over ``--smooth`` s (0: the raw per-step values)."""
@@ -197,6 +226,11 @@ def main(argv=None) -> int:
     rows.add_argument("--after", type=float, default=0.0, help="s")
     rows.add_argument("--smooth", type=float, default=0.0, help="moving-average window, s")
     rows.set_defaults(handler=summary)
+    pair = commands.add_parser("difference")
+    pair.add_argument("runs", nargs=2)
+    pair.add_argument("--smooth", type=float, default=0.0, help="moving-average window, s")
+    pair.add_argument("--window", type=float, default=0.5)
+    pair.set_defaults(handler=difference)
     panels = commands.add_parser("snapshots")
     panels.add_argument("runs", nargs="+")
     panels.add_argument("--labels", nargs="+")

@@ -55,7 +55,7 @@ SECTIONS: dict[str, dict[str, Param]] = {
         "courant": Param(0.2, "largest |u| dt / l0 of the fluid", low=0.0, low_open=True),
         "on_cfl": Param("warn", "a time step above the CFL bound: stop or warn", kind=str,
                         choices=("stop", "warn")),
-        "ppe_residual": Param(1e-6, "largest relative residual of a converged PPE", low=0.0,
+        "ppe_residual": Param(1e-5, "largest relative residual of a converged PPE", low=0.0,
                               low_open=True),
         "on_ppe": Param("stop", "a PPE that did not converge: stop or warn", kind=str,
                         choices=("stop", "warn")),

@@ -33,7 +33,7 @@ def _particles(indices, position, values=None, unit="") -> str:
 class Health:
     courant: float = 0.2
     on_cfl: str = "warn"
-    ppe_residual: float = 1e-6
+    ppe_residual: float = 1e-5
     on_ppe: str = "stop"
     domain_margin: float = 0.5
     warnings: dict[str, int] = field(default_factory=lambda: {"cfl": 0, "ppe": 0})

@@ -39,12 +39,17 @@ class AmgCG(LinearSolver):
     ``cycle = "compiled"`` applies the hierarchy with this package's compiled CG and V-cycle
     (vcycle.py; the same cycle as pyamg's to round-off, a third of its cost); ``"pyamg"`` uses
     pyamg's own Python CG and cycle, kept for comparison.
+
+    The default tolerance, 1e-6, is where the warm start pays: the sloshing benchmark needs 3
+    iterations instead of 6 at 1e-8, and coarse sloshing runs at 1e-6, 1e-8 and 1e-10 differ
+    from each other by the same amount, the run's own sensitivity to round-off
+    (docs/performance.md, "A looser PPE tolerance").
     """
 
     name = "amg-cg"
     reference = "Vanek, Mandel & Brezina 1996 (smoothed aggregation); pyamg (Bell, Olson, Schroder)"
     params = {
-        "tolerance": Param(1e-8, "relative residual ||b - Ax|| / ||b||", low=0.0, low_open=True),
+        "tolerance": Param(1e-6, "relative residual ||b - Ax|| / ||b||", low=0.0, low_open=True),
         "max_iterations": Param(500, "CG iteration limit", kind=int, low=1),
         "reuse_steps": Param(10, "rebuild the hierarchy every this many solves", kind=int, low=1),
         "regrow_ratio": Param(1.5, "rebuild early when iterations exceed this times the fresh "
