@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import io
 import json
+import shutil
 import socket
 import subprocess
 import sys
@@ -66,6 +67,14 @@ def test_two_case_study_writes_table_and_plots_and_a_rerun_does_no_work(tmp_path
     assert again.ran == [] and sorted(again.skipped) == sorted(first.ran)
     assert {p: p.stat().st_mtime_ns for p in out.glob("cases/*/manifest.json")} == manifests
     assert [r["status"] for r in read_table(out / "results.csv")] == ["finished", "finished"]
+    # report only, from the folders: one case's run folder gone makes it pending, no work done
+    (out / "results.csv").unlink()
+    (out / "plots" / "ablation.md").unlink()
+    shutil.rmtree(out / "cases" / "collision=none")
+    report = run_study(load_study(path), out, client=None, progress=False, run=False)
+    assert report.ran == [] and report.skipped == ["collision=koshizuka"]
+    assert [r["status"] for r in read_table(out / "results.csv")] == ["finished", "pending"]
+    assert "| collision=none | pending |" in (out / "plots" / "ablation.md").read_text()
 
 
 def test_a_failing_case_is_in_the_table_and_the_other_finishes(tmp_path, client):

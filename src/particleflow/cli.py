@@ -47,7 +47,11 @@ def _study(args) -> int:
     study = load_study(args.study)
     out = args.out or f"studies/{study.name}"
     result = run_study(study, out, scheduler=args.scheduler, workers=args.workers,
-                       progress=not args.quiet)
+                       progress=not args.quiet, run=not args.report)
+    if args.report:
+        print(f"study {study.name}: table {result.out / 'results.csv'}, plots in "
+              f"{result.out / 'plots'}")
+        return 0
     print(f"study {study.name}: {len(result.ran)} cases run, {len(result.skipped)} finished "
           f"before, {len(result.failed)} failed; table: {result.out / 'results.csv'}")
     return 1 if result.failed else 0
@@ -96,6 +100,8 @@ def parser() -> argparse.ArgumentParser:
                             "local cluster)")
     study.add_argument("--workers", type=int, help="local cluster workers (default: cores)")
     study.add_argument("--quiet", action="store_true", help="no progress lines")
+    study.add_argument("--report", action="store_true",
+                       help="run nothing: table and plots from the cases finished so far")
     study.set_defaults(handler=_study)
     plugins = commands.add_parser("plugins", help="list every registered component")
     plugins.set_defaults(handler=_plugins)

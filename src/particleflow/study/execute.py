@@ -121,8 +121,10 @@ def _client(scheduler: str | None, workers: int | None):
 
 def run_study(study: Study, out: str | Path, scheduler: str | None = None,
               workers: int | None = None, client=None, progress: bool = True,
-              progress_every: float = 30.0, stream=None) -> StudyResult:
-    """Run every case not already finished; write results.csv and the plots."""
+              progress_every: float = 30.0, stream=None, run: bool = True) -> StudyResult:
+    """Run every case not already finished; write results.csv and the plots. With
+    ``run=False`` nothing runs: the table and plots are made from the cases finished so far
+    (the others are pending), e.g. to look at a study that is still running elsewhere."""
     from distributed import wait
 
     stream = stream or sys.stderr
@@ -144,8 +146,10 @@ def run_study(study: Study, out: str | Path, scheduler: str | None = None,
     write_table(out / "results.csv", study, result.rows)
     if progress:
         print(f"study {study.name}: {len(study.cases)} cases, {len(result.skipped)} finished "
-              f"before, {len(todo)} to run", file=stream)
-    if todo:
+              f"before, {len(todo)} to run" if run else
+              f"study {study.name}: {len(study.cases)} cases, {len(result.skipped)} finished, "
+              f"{len(todo)} not (report only)", file=stream)
+    if todo and run:
         own_client = client is None
         cluster = None
         if own_client:
