@@ -3,6 +3,7 @@
     python benchmarks/step_cost.py                # dam break, ~13,400 particles
     python benchmarks/step_cost.py --steps 500 --warmup 10
     python benchmarks/step_cost.py --case sloshing  # the paper's case, 14,386 particles
+    python benchmarks/step_cost.py --case sloshing_coarse  # 8 mm, the studies' base case
 
 The dam break is the one PolyMPS is timed on: tank 1.608 m x 0.6 m inner (1.61 m rounded down to
 a whole number of spacings), water 0.6 m x 0.3 m at the left wall, l0 = 0.004 m, dt = 2e-4 s,
@@ -47,7 +48,10 @@ size = [0.6, 0.3]
 #: the paper's sloshing case exactly as examples/sloshing.toml gives it (l0 = 4 mm, dt = 1e-4 s)
 SLOSHING = Path(__file__).resolve().parents[1] / "examples" / "sloshing.toml"
 
-CASES = {"dam_break": DAM_BREAK, "sloshing": SLOSHING}
+#: the coarse one (l0 = 8 mm, dt = 2e-4 s), the base of the example studies
+SLOSHING_COARSE = SLOSHING.with_name("sloshing_coarse.toml")
+
+CASES = {"dam_break": DAM_BREAK, "sloshing": SLOSHING, "sloshing_coarse": SLOSHING_COARSE}
 
 #: the issue's stage names, and the pipeline entries that make each up
 GROUPS = {
