@@ -55,7 +55,9 @@ def sweep_figure(study: Study, rows, probes, target: Path, fraction: bool) -> Pa
             return None
         for column, (along, across) in enumerate([axes_paths, axes_paths[::-1]]):
             ax = panels[row_index, column]
-            for other in study.grid[across]:
+            # a sequential colour map, so the curves read in the order of their parameter
+            colours = _sequence(len(study.grid[across]))
+            for colour, other in zip(colours, study.grid[across]):
                 xs, ys = [], []
                 for value in study.grid[along]:
                     case = next(c for c in study.cases if c.kind == "grid"
@@ -64,8 +66,10 @@ def sweep_figure(study: Study, rows, probes, target: Path, fraction: bool) -> Pa
                     if result.get("status") == FINISHED and key in result:
                         xs.append(value)
                         ys.append(result[key] / reference if fraction else result[key] / 1e3)
-                ax.plot(xs, ys, "o-", ms=3, label=f"{across.rsplit('.', 1)[-1]} = "
-                                                  f"{value_label(other)}")
+                ax.plot(xs, ys, "o-", ms=3, color=colour,
+                        label=f"{across.rsplit('.', 1)[-1]} = {value_label(other)}")
+            if fraction:
+                ax.axhline(1.0, color="0.5", lw=0.8, ls="--")
             ax.set_xlabel(along.rsplit(".", 1)[-1])
             ax.set_ylabel(f"{probe} peak" + (" / unbaffled" if fraction else " (kPa)"))
             ax.grid(alpha=0.3)
@@ -74,6 +78,12 @@ def sweep_figure(study: Study, rows, probes, target: Path, fraction: bool) -> Pa
     figure.suptitle(f"{study.name}: peaks over t >= {after:g} s"
                     + (f", {smooth * 1e3:g} ms mean" if smooth else ", per-step values"))
     return save_figure(figure, target)
+
+
+def _sequence(count: int) -> list:
+    from matplotlib import colormaps
+
+    return [colormaps["viridis"](0.9 * k / max(count - 1, 1)) for k in range(count)]
 
 
 def history_figure(study: Study, out: Path, rows, probes, variants, target: Path) -> Path:
