@@ -210,10 +210,13 @@ def _report(client, study, result, pending, elapsed, stream) -> None:
     ended = len(result.ran)
     failed = len(result.failed)
     try:
-        # a worker holds more tasks than it runs: count at most its threads as running
+        # a worker holds more tasks than it runs: count at most its threads as running; and
+        # only this study's tasks (a shared cluster also runs other clients' studies)
         threads = client.nthreads()
-        running = sum(min(len(keys), threads.get(worker, 1))
-                      for worker, keys in client.processing().items())
+        ours = {future.key for future in pending}
+        running = min(len(pending), sum(
+            min(sum(1 for key in keys if key in ours), threads.get(worker, 1))
+            for worker, keys in client.processing().items()))
     except Exception:  # noqa: BLE001 - the report must never stop a study
         running = 0
     left = ""
