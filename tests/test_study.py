@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from particleflow.cli import main
-from particleflow.study.execute import run_study
+from particleflow.study.execute import finished_before, run_one, run_study
 from particleflow.study.spec import load_study
 from particleflow.study.table import read_table
 
@@ -149,3 +149,29 @@ def test_a_rerun_resumes_an_unfinished_case_from_its_checkpoint(tmp_path, client
     manifest = json.loads((folder / "manifest.json").read_text())
     assert manifest["status"] == "finished" and manifest["resumed"][0]["from_step"] == 100
     assert (folder / "probes.csv").read_text() == whole
+
+
+def test_a_case_counts_as_finished_by_what_its_manifest_says_it_ran(tmp_path):
+    # a worker with other defaults once ran the same overrides at another PPE tolerance: the
+    # folder must not pass for the case the study asks for
+    path = write_study(tmp_path, 'include_base = false\n[grid]\n"fluid.density" = [1000.0]\n')
+    case = load_study(path).cases[0]
+    folder = tmp_path / "case"
+    folder.mkdir()
+    values = json.loads(json.dumps(case.case.values, default=str))
+    (folder / "manifest.json").write_text(json.dumps({"status": "finished", "case": values}))
+    assert finished_before(folder, case)
+    values["components"]["linear_solver"]["tolerance"] = 1e-3
+    (folder / "manifest.json").write_text(json.dumps({"status": "finished", "case": values}))
+    assert not finished_before(folder, case)
+
+
+def test_a_worker_that_validates_a_case_differently_refuses_to_run_it(tmp_path):
+    path = write_study(tmp_path, 'include_base = false\n[grid]\n"fluid.density" = [1000.0]\n')
+    study = load_study(path)
+    case = study.cases[0]
+    record = {"id": case.id, "fingerprint": "0" * 16}
+    row = run_one(study.base_text, str(study.base_path), case.overrides, str(tmp_path / "c"),
+                  record, study.metrics)
+    assert row["status"] == "failed" and "validates the case differently" in row["error"]
+    assert not (tmp_path / "c" / "probes.csv").exists()

@@ -18,6 +18,7 @@ so DIR must be a path the workers see (a shared file system).
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import sys
@@ -26,8 +27,9 @@ import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..core.errors import CaseError
 from ..io.atomic import write_atomic
-from .spec import Study, StudyCase
+from .spec import Study, StudyCase, values_fingerprint
 from .table import write_table
 
 FINISHED, FAILED, PENDING, SKIPPED = "finished", "failed", "pending", "skipped"
@@ -38,13 +40,15 @@ def case_folder(out: Path, case: StudyCase) -> Path:
 
 
 def finished_before(folder: Path, case: StudyCase) -> bool:
-    """A finished run of exactly this case is already in its folder."""
+    """A finished run of exactly this case is already in its folder: judged by what the run's
+    manifest says it ran, not by what the study asked for, since a worker with other code
+    (another version, other defaults) may have validated the same overrides differently."""
     try:
         manifest = json.loads((folder / "manifest.json").read_text())
-        asked = json.loads((folder / "study_case.json").read_text())
     except (OSError, ValueError):
         return False
-    return manifest.get("status") == FINISHED and asked.get("fingerprint") == case.fingerprint
+    return (manifest.get("status") == FINISHED
+            and values_fingerprint(manifest.get("case", {})) == case.fingerprint)
 
 
 def run_one(base_text: str, base_source: str, overrides: dict, folder: str,
@@ -70,6 +74,12 @@ def run_one(base_text: str, base_source: str, overrides: dict, folder: str,
             resume_run(folder_path, progress=False)
         else:
             case = case_with_overrides(base_text, base_source, overrides)
+            if values_fingerprint(case.values) != record["fingerprint"]:
+                raise CaseError(
+                    "this worker validates the case differently from the study's client "
+                    f"(fingerprint {values_fingerprint(case.values)} against "
+                    f"{record['fingerprint']}): it runs another version of particleflow or of "
+                    "a plugin; give every worker the client's")
             run_case(case, folder_path, progress=False, overwrite=True)
         return {"status": FINISHED, **run_metrics(folder_path, **metrics)}
     except Exception as error:  # noqa: BLE001 - any failure of one case becomes its row
@@ -170,6 +180,15 @@ def run_study(study: Study, out: str | Path, scheduler: str | None = None,
     return result
 
 
+def _task_key(study: Study, case: StudyCase) -> str:
+    """Unique to what the task will do: Dask gives a new submission under a key it already
+    holds the old task's arguments, so the key covers the overrides sent, not only the
+    fingerprint the client computed from them."""
+    sent = json.dumps(case.overrides, sort_keys=True, default=str)
+    digest = hashlib.sha256(sent.encode()).hexdigest()[:12]
+    return f"particleflow-{study.name}-{case.id}-{case.fingerprint}-{digest}"
+
+
 def _run_cases(client, study, out, todo, result, progress, progress_every, stream, wait):
     futures = {}
     for case in todo:
@@ -178,7 +197,7 @@ def _run_cases(client, study, out, todo, result, progress, progress_every, strea
                   "study": study.name}
         future = client.submit(run_one, study.base_text, str(study.base_path), case.overrides,
                                str(case_folder(out, case)), record, study.metrics,
-                               key=f"particleflow-{study.name}-{case.id}-{case.fingerprint}",
+                               key=_task_key(study, case),
                                pure=False)
         futures[future] = case
     started = time.perf_counter()

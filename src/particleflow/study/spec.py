@@ -80,10 +80,15 @@ class StudyCase:
         """A digest of everything the case's results depend on: a rerun reuses a folder only
         if it matches. The output and health sections are left out: snapshot cadence, plots,
         checkpoints and health options do not change what a finished run computed."""
-        values = ({k: v for k, v in self.case.values.items() if k not in ("output", "health")}
-                  if self.case else self.overrides)
-        text = json.dumps(values, sort_keys=True, default=str)
-        return hashlib.sha256(text.encode()).hexdigest()[:16]
+        return values_fingerprint(self.case.values if self.case else self.overrides)
+
+
+def values_fingerprint(values: dict) -> str:
+    """The digest of a case's validated values (a run manifest's ``case``), output and health
+    sections left out."""
+    kept = {k: v for k, v in values.items() if k not in ("output", "health")}
+    text = json.dumps(kept, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 @dataclass
