@@ -33,3 +33,10 @@ def test_a_writer_killed_mid_write_leaves_an_old_or_new_file(tmp_path):
         writer.wait(timeout=30)
         data = target.read_bytes()
         assert data in (b"a" * 8_000_000, b"b" * 8_000_000), len(data)
+
+
+def test_an_atomic_write_gets_the_permissions_of_a_plain_write(tmp_path):
+    plain, atomic = tmp_path / "plain.txt", tmp_path / "atomic.txt"
+    plain.write_text("x")
+    write_atomic(atomic, "x")
+    assert atomic.stat().st_mode == plain.stat().st_mode
