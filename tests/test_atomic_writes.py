@@ -7,6 +7,8 @@ import subprocess
 import sys
 import time
 
+from particleflow.io.atomic import write_atomic
+
 #: rewrites target forever, alternating two large contents, each in one write_atomic call
 WRITER = """
 import sys
