@@ -76,7 +76,7 @@ def run_one(base_text: str, base_source: str, overrides: dict, folder: str,
             case = case_with_overrides(base_text, base_source, overrides)
             if values_fingerprint(case.values) != record["fingerprint"]:
                 raise CaseError(
-                    "this worker validates the case differently from the study's client "
+                    "", "this worker validates the case differently from the study's client "
                     f"(fingerprint {values_fingerprint(case.values)} against "
                     f"{record['fingerprint']}): it runs another version of particleflow or of "
                     "a plugin; give every worker the client's")
