@@ -95,11 +95,11 @@ def _resumable(folder: Path, fingerprint: str) -> bool:
 
     try:
         manifest = json.loads((folder / "manifest.json").read_text())
-        asked = json.loads((folder / "study_case.json").read_text())
     except (OSError, ValueError):
         return False
     return (manifest.get("status") in ("running", "interrupted")
-            and asked.get("fingerprint") == fingerprint and bool(checkpoints(folder)))
+            and values_fingerprint(manifest.get("case", {})) == fingerprint
+            and bool(checkpoints(folder)))
 
 
 @dataclass
