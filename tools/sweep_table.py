@@ -3,8 +3,10 @@ the second), optionally as a fraction of the base case, from its results.csv.
 
     python tools/sweep_table.py studies/baffle_sweep/results.csv peak_P1_Pa --fraction
     python tools/sweep_table.py studies/baffle_sweep/results.csv max_runup_m
+    python tools/sweep_table.py A/results.csv B/results.csv peak_P1_Pa   # merged, A first
 
-Cases not finished (yet) are shown as "-".
+Cases not finished (yet) are shown as "-". With several tables (reports of the same grid),
+each case is taken from the first table in which it is finished.
 """
 
 from __future__ import annotations
@@ -14,16 +16,25 @@ import argparse
 from particleflow.study.table import read_table
 
 
+def _merged(tables: list[list[dict]]) -> list[dict]:
+    chosen: dict[str, dict] = {}
+    for table in tables:
+        for row in table:
+            if row["id"] not in chosen or (chosen[row["id"]]["status"] != "finished"
+                                           and row["status"] == "finished"):
+                chosen[row["id"]] = row
+    return list(chosen.values())
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("table", help="a study's results.csv")
+    parser.add_argument("tables", nargs="+", help="a study's results.csv (or several)")
     parser.add_argument("metric", help="a column, e.g. peak_P1_Pa")
     parser.add_argument("--fraction", action="store_true", help="divide by the base case's")
     args = parser.parse_args(argv)
-    rows = read_table(args.table)
+    rows = _merged([read_table(path) for path in args.tables])
     grid = [r for r in rows if r["kind"] == "grid"]
-    varied = [c for c in rows[0] if c.startswith(("geometry.", "fluid.", "time.", "case.",
-                                                   "components.", "motion.", "scheme."))]
+    varied = [c for c in rows[0] if "." in c]  # dotted case paths; metric names have no dot
     if len(varied) != 2 or not grid:
         raise SystemExit("the table is not a two-parameter grid")
     first, second = varied
