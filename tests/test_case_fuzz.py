@@ -7,7 +7,7 @@ import copy
 import math
 import tomllib
 
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from particleflow.core.errors import CaseError
@@ -68,6 +68,24 @@ def _accepts_or_refuses_clearly(load) -> None:
 
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(raw=mutated())
+@example(
+    raw={'case': {'name': 'tiny_dam_break', 'spacing': 0.0146},
+     'time': {'dt': 0.0005, 'end': 0.5},
+     'geometry': {'tank': {'width': 2.6246319768989812e+306, 'height': 0.438},
+      'blocks': [{'origin': [0.0, 0.0], 'size': [0.146, 0.292]}]},
+     'probes': [{'type': 'extent', 'name': 'front', 'axis': 0},
+      {'type': 'pressure', 'name': 'corner', 'position': [0.0, 0.0146]}],
+     'output': {'every': 0.05, 'progress_every': 0.0}},
+).via('discovered failure')
+@example(
+    raw={'case': {'name': 'tiny_dam_break', 'spacing': 0.0146},
+     'time': {'dt': 0.0005, 'end': 0.5},
+     'geometry': {'tank': {'width': 0.584, 'height': 0.438},
+      'blocks': [{'origin': [0.0, 0.0], 'size': [0.146, 0.292]}]},
+     'probes': [{'type': 'extent', 'name': 'front', 'axis': 0},
+      {'type': [], 'name': 'corner', 'position': [0.0, 0.0146]}],
+     'output': {'every': 0.05, 'progress_every': 0.0}},
+).via('discovered failure')
 def test_mutated_case_tables_give_a_case_or_a_case_error(raw):
     _accepts_or_refuses_clearly(lambda: validate(raw))
 

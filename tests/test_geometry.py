@@ -96,6 +96,9 @@ def test_geometry_that_does_not_fit_is_refused(baffles, path, words):
     ("geometry.tank.fill_depth=0.6", "geometry.tank.fill_depth", ["deeper than the tank"]),
     ("case.spacing=0.03", "geometry.tank.width", ["not a whole number of spacings"]),
     ("geometry.tank.fill_depth=0.25", "geometry.tank.fill_depth", ["not a whole number"]),
+    # found by the case-file fuzzer: a width whose cell count overflows to infinity
+    ("geometry.tank.width=2.6e306", "geometry.tank.width", ["more than 1,000,000"]),
+    ("geometry.tank.width=40000.0", "geometry.tank.width", ["more than 1,000,000"]),
 ])
 def test_tank_that_does_not_fit_is_refused(override, path, words):
     with pytest.raises(CaseError) as caught:

@@ -13,9 +13,17 @@ from ..core.errors import CaseError
 from ..core.state import DUMMY, FLUID, WALL
 
 
+#: more cells than this along one side is a unit slip (mm given as m), not a case to lay out
+MAX_CELLS_PER_SIDE = 1_000_000
+
+
 def cell_count(length: float, spacing: float, path: str) -> int:
     """The number of lattice cells in ``length``; refuses lengths that are no multiple of l0."""
-    count = int(round(length / spacing))
+    ratio = length / spacing
+    if not np.isfinite(ratio) or abs(ratio) > MAX_CELLS_PER_SIDE:
+        raise CaseError(path, f"{length!r} m is {ratio:.3g} spacings l0 = {spacing!r} m; more "
+                              f"than {MAX_CELLS_PER_SIDE:,} along one side is refused")
+    count = int(round(ratio))
     if count < 1 or abs(count * spacing - length) > 1e-6 * spacing:
         raise CaseError(path, f"{length!r} m is not a whole number of spacings l0 = {spacing!r} m "
                               f"(nearest: {max(count, 1) * spacing:.6g} m)")

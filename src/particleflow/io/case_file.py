@@ -360,7 +360,7 @@ def _probes(raw: Any, values: dict) -> list[dict]:
         if not isinstance(probe, dict):
             raise CaseError(where, f"got {probe!r}; expected a table")
         kind = probe.get("type", "pressure")
-        if kind not in PROBES:
+        if not isinstance(kind, str) or kind not in PROBES:
             raise CaseError(f"{where}.type", f"{kind!r} is not a probe type; known: "
                                              f"{', '.join(PROBES)}")
         probe = check_table(probe, PROBES[kind], where)
