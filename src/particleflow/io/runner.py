@@ -6,7 +6,6 @@ import csv
 import io
 import json
 import os
-import shutil
 import signal
 import sys
 import threading
@@ -24,7 +23,8 @@ from .case_file import Case, build_simulation
 from .manifest import build_manifest, dumps
 from .plots import plot_run
 from .probe_table import read_probes  # noqa: F401  (re-exported: the run folder's reader)
-from .checkpoint import checkpoint_folder, latest_checkpoint, restore_checkpoint, write_checkpoint
+from .checkpoint import latest_checkpoint, restore_checkpoint, write_checkpoint
+from .run_folder import check_folder, prepare_folder
 from .snapshots import SnapshotSeries, snapshot_mesh
 
 WARNINGS_SHOWN = 10  # health warnings printed; all are counted in the manifest
@@ -69,17 +69,6 @@ class Progress:
 def _clock(seconds: float) -> str:
     seconds = int(max(seconds, 0))
     return f"{seconds // 3600}:{seconds // 60 % 60:02d}:{seconds % 60:02d}"
-
-
-def prepare_folder(out: Path, overwrite: bool) -> Path:
-    out = Path(out)
-    if (out / "manifest.json").exists() and not overwrite:
-        from ..core.errors import CaseError
-
-        raise CaseError("--out", f"{out} already holds a run; choose another folder or pass "
-                                 f"--overwrite")
-    out.mkdir(parents=True, exist_ok=True)
-    return out
 
 
 class _Table:
@@ -194,8 +183,9 @@ def run_case(case: Case, out: str | Path, progress: bool = True, overwrite: bool
 
     stream = stream or sys.stderr
     registry = default_registry()
-    folder = prepare_folder(Path(out), overwrite or resume)
+    check_folder(out, overwrite=overwrite, resume=resume)  # refuse before any work
     sim = build_simulation(case)
+    folder = prepare_folder(Path(out), overwrite=overwrite, resume=resume)
     output = case.values["output"]
     names = [p.name for p in sim.probes]
     if resume:
@@ -211,8 +201,6 @@ def run_case(case: Case, out: str | Path, progress: bool = True, overwrite: bool
         for table in ("probes.csv", "steps.csv"):
             _keep_rows_up_to(folder / table, sim.state.step)
     else:
-        shutil.rmtree(checkpoint_folder(folder), ignore_errors=True)
-        (folder / "failed_state.vtu").unlink(missing_ok=True)
         manifest = build_manifest(case, sim, registry)
     manifest["status"] = "running"
     write_atomic(folder / "manifest.json", dumps(manifest))

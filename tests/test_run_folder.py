@@ -1,0 +1,73 @@
+"""A run writes only its own files: a folder that is not a run's is refused, and --overwrite
+removes what a run wrote and nothing else (never through a symbolic link)."""
+
+from __future__ import annotations
+
+import pytest
+
+from particleflow.core.errors import CaseError
+from particleflow.io.case_file import case_from_text
+from particleflow.io.run_folder import clear_owned, prepare_folder
+from particleflow.io.runner import run_case
+from particleflow.io.snapshots import read_index
+
+from cases import TINY_DAM_BREAK
+
+
+def _case(*overrides):
+    return case_from_text(TINY_DAM_BREAK, ["output.plots=false", *overrides])
+
+
+def test_a_plain_run_refuses_a_folder_that_holds_files_but_no_run(tmp_path):
+    # the reported loss: checkpoints/ of a folder without manifest.json was deleted
+    out = tmp_path / "u"
+    (out / "checkpoints").mkdir(parents=True)
+    (out / "checkpoints" / "e.pt").write_text("w")
+    (out / "probes.csv").write_text("mine")
+    with pytest.raises(CaseError, match="not empty and holds no run"):
+        run_case(_case("time.end=0.001"), out, progress=False)
+    assert (out / "checkpoints" / "e.pt").read_text() == "w"
+    assert (out / "probes.csv").read_text() == "mine"
+
+
+def test_out_at_a_file_is_refused(tmp_path):
+    target = tmp_path / "file"
+    target.write_text("x")
+    for overwrite in (False, True):
+        with pytest.raises(CaseError, match="is a file"):
+            prepare_folder(target, overwrite=overwrite)
+    assert target.read_text() == "x"
+
+
+def test_overwrite_removes_only_the_run_layout_and_never_follows_a_link(tmp_path):
+    out, elsewhere = tmp_path / "run", tmp_path / "elsewhere"
+    (out / "checkpoints").mkdir(parents=True)
+    elsewhere.mkdir()
+    (elsewhere / "step_000000001.npz").write_text("not the run's")
+    (out / "snapshots").symlink_to(elsewhere, target_is_directory=True)
+    (out / "manifest.json").write_text("{}")
+    (out / "checkpoints" / "step_000000010.npz").write_text("old")
+    (out / "checkpoints" / "e.pt").write_text("user")
+    (out / "notes.txt").write_text("user")
+    prepare_folder(out, overwrite=True)
+    assert (elsewhere / "step_000000001.npz").read_text() == "not the run's"
+    assert not (out / "snapshots").exists()  # the link itself is gone, its target kept
+    assert not (out / "manifest.json").exists()
+    assert not (out / "checkpoints" / "step_000000010.npz").exists()
+    assert (out / "checkpoints" / "e.pt").read_text() == "user"
+    assert (out / "notes.txt").read_text() == "user"
+    assert clear_owned(out) == 0
+
+
+def test_a_shorter_rerun_leaves_no_stale_snapshots_and_keeps_other_files(tmp_path):
+    out = tmp_path / "run"
+    run_case(_case("time.end=0.1"), out, progress=False)
+    (out / "notes.txt").write_text("user")
+    assert len(list((out / "snapshots").glob("*.vtu"))) == 3
+    with pytest.raises(CaseError, match="already holds a run"):
+        run_case(_case("time.end=0.05"), out, progress=False)
+    run_case(_case("time.end=0.05"), out, progress=False, overwrite=True)
+    listed = {name for _, name in read_index(out)}
+    written = {f"snapshots/{p.name}" for p in (out / "snapshots").glob("*.vtu")}
+    assert written == listed and len(listed) == 2
+    assert (out / "notes.txt").read_text() == "user"
