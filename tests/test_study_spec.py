@@ -128,3 +128,28 @@ def test_sweep_figure_draws_both_panels_and_the_fraction(base_file, tmp_path):
 def test_example_studies_expand_and_validate(path):
     study = load_study(path)
     assert study.cases and all(c.case is not None for c in study.cases)
+
+
+def test_case_ids_are_unique_even_when_a_label_looks_like_a_repeat_suffix(base_file):
+    # labels same, same, same-2 gave two cases one folder when the suffix was counted per label
+    listed = [{"label": label, "time": {"end": 0.1 + 0.01 * k}}
+              for k, label in enumerate(["same", "same", "same-2"])]
+    study = study_from_dict({"study": {"name": "ids", "base": "base.toml",
+                                       "include_base": False}, "cases": listed}, base_file)
+    ids = [c.id for c in study.cases]
+    assert len(set(ids)) == 3 and ids[0] == "same" and ids[2] == "same-2"
+
+
+@pytest.mark.parametrize("label", ["..", "", ".hidden", "a/b", "x" * 101])
+def test_a_label_that_is_not_a_folder_name_is_refused(base_file, label):
+    with pytest.raises(CaseError, match="cases.0.label"):
+        study_from_dict({"study": {"name": "bad", "base": "base.toml", "include_base": False},
+                         "cases": [{"label": label, "time": {"end": 0.1}}]}, base_file)
+
+
+@pytest.mark.parametrize("name", ["../../escaped", "..", "a/b", ""])
+def test_case_and_study_names_cannot_leave_their_default_folder(base_file, name):
+    with pytest.raises(CaseError, match="case.name"):
+        case_from_text(TINY_DAM_BREAK.replace('name = "tiny_dam_break"', f"name = {name!r}"))
+    with pytest.raises(CaseError, match="study.name"):
+        study_from_dict({"study": {"name": name, "base": "base.toml"}}, base_file)

@@ -132,3 +132,18 @@ def check_table(table: Any, params: dict[str, Param], path: str,
         else:
             out[key] = param.default
     return out
+
+
+_NAME_CHARACTERS = frozenset("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.+-=")
+
+
+def check_folder_name(path: str, value: str, longest: int = 100) -> str:
+    """A name that becomes a folder (``runs/NAME``, ``studies/NAME``): letters, digits and
+    ``_ . + - =``, not starting with a dot, at most ``longest`` characters, so that it can never
+    leave the folder it is put in (``..``, ``/``), hide, or exceed a file system's name limit."""
+    if (not value or len(value) > longest or value.startswith(".")
+            or not set(value) <= _NAME_CHARACTERS):
+        shown = value if len(value) <= 60 else value[:60] + "..."
+        raise CaseError(path, f"got {shown!r}; a name is 1 to {longest} letters, digits, "
+                              f"'_', '.', '+', '-' or '=', not starting with '.'")
+    return value

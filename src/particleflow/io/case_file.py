@@ -17,7 +17,7 @@ import numpy as np
 
 from ..core.errors import CaseError
 from ..core.interfaces import FAMILIES
-from ..core.params import REQUIRED, Param, check_table, join, suggest
+from ..core.params import REQUIRED, Param, check_folder_name, check_table, join, suggest
 from ..core.registry import Registry, default_registry
 
 SECTIONS: dict[str, dict[str, Param]] = {
@@ -233,6 +233,7 @@ def validate(raw: dict, registry: Registry | None = None) -> Case:
             raise CaseError(key, suggest(key, TOP_LEVEL))
     values = {name: check_table(raw.get(name, {}), params, name)
               for name, params in SECTIONS.items()}
+    check_folder_name("case.name", values["case"]["name"])
     if values["time"]["end"] < values["time"]["dt"]:
         raise CaseError("time.end", f"{values['time']['end']!r} s is shorter than one time step "
                                     f"(time.dt = {values['time']['dt']!r} s)")

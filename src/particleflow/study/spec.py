@@ -44,7 +44,7 @@ from pathlib import Path
 from typing import Any
 
 from ..core.errors import CaseError
-from ..core.params import REQUIRED, Param, check_table, suggest
+from ..core.params import REQUIRED, Param, check_folder_name, check_table, suggest
 from ..io.case_file import Case, set_dotted, validate
 
 SECTIONS = ("study", "set", "grid", "swaps", "resolutions", "cases", "metrics", "plots")
@@ -185,6 +185,7 @@ def study_from_dict(raw: dict, source: Path) -> Study:
             isinstance(s, (int, float)) and s > 0 for s in spacings):
         raise CaseError("resolutions.spacing", f"must be a list of positive numbers (m), not "
                                                f"{spacings!r}")
+    check_folder_name("study.name", head["name"])
     study = Study(
         name=head["name"], source=source, base_path=base_path, base_text=base_text,
         include_base=head["include_base"], common=_flatten(raw.get("set", {}), "set"),
@@ -231,21 +232,36 @@ def expand(study: Study) -> list[StudyCase]:
     if not planned:
         raise CaseError("study", "varies nothing: give [grid], [swaps], [resolutions] or "
                                  "[[cases]], or include_base = true")
-    cases, seen = [], {}
+    names, listed = [], -1
     for kind, varied in planned:
+        listed += kind == "case"
         label = varied.pop("label", None) if kind == "case" else None
-        identifier = label if label is not None else _identifier(varied)
-        identifier = re.sub(r"[^A-Za-z0-9_.=+-]", "-", str(identifier))
-        if identifier in seen:
-            seen[identifier] += 1
-            identifier = f"{identifier}-{seen[identifier]}"
+        if label is not None:
+            names.append(check_folder_name(f"cases.{listed}.label", str(label)))
         else:
-            seen[identifier] = 1
+            names.append(re.sub(r"[^A-Za-z0-9_.=+-]", "-", _identifier(varied)).lstrip("."))
+    cases = []
+    for identifier, (kind, varied) in zip(unique_names(names), planned):
         overrides = {**study.common, **varied}
         cases.append(StudyCase(identifier, kind, varied, overrides,
                                case=validate_case(study, base, identifier, overrides)))
     study.cases = cases
     return cases
+
+
+def unique_names(names: list[str]) -> list[str]:
+    """The names with each repeat given the first suffix ``-N`` (N = 2, 3, ...) that no other
+    name has or gets, so two cases can never share a folder (``same``, ``same``, ``same-2``
+    became two cases in one folder when the suffix was counted per name)."""
+    taken, used, out = set(names), set(), []
+    for name in names:
+        candidate, number = name, 1
+        while candidate in used or (candidate != name and candidate in taken):
+            number += 1
+            candidate = f"{name}-{number}"
+        used.add(candidate)
+        out.append(candidate)
+    return out
 
 
 def validate_case(study: Study, base: dict, identifier: str, overrides: dict) -> Case:
