@@ -165,6 +165,34 @@ class Collision(Component):
         """Adjust ``velocity`` and ``position`` of the fluid particles in place."""
 
 
+class Projection(Component):
+    """How the PPE couples pressure to velocity: its matrix and the divergence its source sees.
+
+    The correction is u = u* - dt/rho <grad P> (eq. 4). A projection is exact when its matrix A
+    is minus the divergence of that very gradient (A = -D G): the corrected velocity then has
+    zero discrete divergence at every free row. Both methods take the simulation during its
+    pressure stage (positions, neighbours, surface and components of this step).
+    """
+
+    family = "projection"
+
+    @abstractmethod
+    def matrix(self, sim, dirichlet: np.ndarray):
+        """The PPE matrix over the pressure-carrying particles (row r is particle
+        ``sim.pressure_particles[r]``) as ``(csr_matrix, anchored)``: rows of ``dirichlet``
+        particles are a positive multiple of the identity, uncoupled; ``anchored[r]`` says row r
+        is Dirichlet or couples to a Dirichlet particle (see :meth:`Laplacian.matrix`)."""
+
+    @abstractmethod
+    def divergence(self, sim, velocity: np.ndarray, target: np.ndarray) -> np.ndarray:
+        """<div u> at the ``target`` particles (zero elsewhere), as the source term uses it."""
+
+    @property
+    def symmetric(self) -> bool:
+        """Whether :meth:`matrix` is symmetric (a CG-type solver needs it)."""
+        return True
+
+
 @dataclass
 class SolveInfo:
     iterations: int
@@ -207,5 +235,5 @@ class Motion(Component):
 FAMILIES: dict[str, type[Component]] = {
     cls.family: cls
     for cls in (Kernel, Gradient, Laplacian, Divergence, Source, FreeSurface, Boundary, Collision,
-                LinearSolver, Motion)
+                LinearSolver, Motion, Projection)
 }

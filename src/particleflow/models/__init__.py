@@ -20,6 +20,8 @@ from .linear_solver.direct import DirectSolver
 from .motion.fixed import FixedMotion
 from .motion.harmonic import HarmonicMotion
 from .motion.roll import RollMotion
+from .projection.exact import ExactProjection
+from .projection.laplacian import LaplacianProjection
 from .source.divergence import DivergenceSource
 from .source.mixed import MixedSource
 from .source.pnd import NumberDensitySource
@@ -35,6 +37,7 @@ BUILTINS = (
     KoshizukaCollision, NoCollision,
     AmgCG, CG, DirectSolver,
     FixedMotion, HarmonicMotion, RollMotion,
+    LaplacianProjection, ExactProjection,
 )
 
 #: What a case gets for a family it does not name.
@@ -49,6 +52,7 @@ DEFAULTS = {
     "collision": "koshizuka",
     "linear_solver": "amg-cg",
     "motion": "fixed",
+    "projection": "laplacian",
 }
 
 

@@ -20,7 +20,6 @@ import time
 
 import numba as nb
 import numpy as np
-import scipy.sparse as sp
 
 from ..core.errors import SimulationError
 from ..core.interfaces import SourceInputs, SurfaceInputs
@@ -81,12 +80,7 @@ def surface(sim) -> None:
 
 def _assemble(sim, dirichlet):
     """The PPE matrix over every pressure-carrying particle; Dirichlet rows are identity rows."""
-    s = sim.settings
-    indptr, indices, data, anchored = sim.laplacian.matrix(
-        sim.state.position, sim.neighbors, sim.pressure_row, dirichlet, s.radii["laplacian"],
-        sim.n0["laplacian"], sim.lam, sim.kernel)
-    size = sim.pressure_particles.size
-    return sp.csr_matrix((data, indices, indptr), shape=(size, size)), anchored
+    return sim.projection.matrix(sim, dirichlet)
 
 
 @nb.njit(cache=True)
@@ -151,9 +145,7 @@ def pressure(sim) -> None:
     free = ~dirichlet[rows]
     inputs = SourceInputs(
         s.density, s.dt, state.number_density, sim.n0["number_density"],
-        lambda: sim.divergence.apply(state.position, state.velocity, sim.neighbors,
-                                     sim.carries & ~dirichlet, s.radii["gradient"],
-                                     sim.n0["gradient"], sim.kernel))
+        lambda: sim.projection.divergence(sim, state.velocity, sim.carries & ~dirichlet))
     rhs = np.where(free, -np.asarray(sim.source.rhs(inputs))[rows], 0.0)
     if s.compressibility > 0.0:
         shift = s.density * s.compressibility / s.dt**2

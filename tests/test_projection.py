@@ -1,0 +1,100 @@
+"""The projection family: every model's PPE is a well-formed system whose pressure reduces the
+velocity divergence it was solved for; the exact projection removes it and over-corrects no
+mode, so the pressure of a violent run does not alternate from step to step."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from particleflow.analysis.projection_growth import prepare, projection_spectrum
+from particleflow.io.case_file import build_simulation, case_from_text, load_case
+from particleflow.solver import stages
+from particleflow.solver.simulation import single_threaded_blas
+
+from cases import EXAMPLES, TINY_DAM_BREAK
+from conftest import registered
+
+#: the paper's tank at 20 mm, resonant and twice the paper's amplitude: violent within 3 s
+VIOLENT = ["case.spacing=0.02", "geometry.tank.height=0.5", "geometry.tank.fill_depth=0.24",
+           "time.dt=1e-3", "time.end=3.0", "motion.amplitude=0.04", "output.progress_every=0"]
+
+
+def _dam_break_before_pressure(projection: dict, steps: int = 60):
+    table = ", ".join(f"{k} = {v!r}".replace("'", '"') for k, v in projection.items())
+    case = case_from_text(TINY_DAM_BREAK, [f"components.projection={{ {table} }}",
+                                           "components.source.gamma=0.0"])
+    sim = build_simulation(case)
+    with single_threaded_blas():
+        for _ in range(steps):
+            sim.step()
+        prepare(sim)
+    return sim
+
+
+@pytest.mark.parametrize("name", registered("projection"))
+def test_projection_system_is_well_formed_and_its_pressure_reduces_the_divergence(name):
+    sim = _dam_break_before_pressure({"type": name})
+    dirichlet = sim.state.surface.copy()
+    matrix, anchored = stages._assemble(sim, dirichlet)
+    rows = sim.pressure_particles
+    boundary = dirichlet[rows]
+    assert matrix.shape == (rows.size, rows.size) and matrix.has_sorted_indices
+    assert anchored[boundary].all() and not stages._floating(matrix, anchored).any()
+    block = matrix[np.flatnonzero(boundary)].toarray()
+    assert np.count_nonzero(block) == boundary.sum()  # Dirichlet rows: their diagonal only
+    if sim.projection.symmetric:
+        assert abs(matrix - matrix.T).max() <= 1e-10 * abs(matrix).max()
+    free = ~boundary
+    inner = matrix[free][:, free].toarray()
+    assert np.linalg.eigvals(inner).real.min() > 0.0
+    target = sim.carries & ~dirichlet
+    before = sim.projection.divergence(sim, sim.state.velocity, target)
+    assert before.shape == (sim.state.count,) and np.all(before[~target] == 0.0)
+    sim.pipeline.stage("pressure")(sim)
+    sim.pipeline.stage("correction")(sim)
+    after = sim.projection.divergence(sim, sim.state.velocity, target)
+    assert np.linalg.norm(after) < 0.9 * np.linalg.norm(before)
+
+
+def test_exact_projection_without_stabilisation_leaves_no_divergence():
+    sim = _dam_break_before_pressure({"type": "exact", "stabilisation": 0.0})
+    sim.settings.clamp_negative_pressure = False  # the clamp would break the linear problem
+    target = sim.carries & ~sim.state.surface
+    before = sim.projection.divergence(sim, sim.state.velocity, target)
+    where = sim.state.position.copy()
+    sim.pipeline.stage("pressure")(sim)
+    sim.pipeline.stage("correction")(sim)
+    sim.state.position = where  # the divergence at the positions the PPE was solved at
+    after = sim.projection.divergence(sim, sim.state.velocity, target)
+    assert np.linalg.norm(after) < 1e-4 * np.linalg.norm(before)
+
+
+def test_exact_projection_over_corrects_no_mode():
+    # mu in [0, 1): the growth factor 1 - mu per step is never negative (no alternation)
+    sim = _dam_break_before_pressure({"type": "exact"})
+    mu = projection_spectrum(sim).eigenvalues
+    assert mu.real.max() < 1.0 and mu.real.min() > -1e-8
+
+
+def _alternation(projection: str) -> tuple[float, float]:
+    """Mean |P_k - (P_k-1 + P_k+1)/2| and mean P1 over the last quarter second of the run."""
+    case = load_case(EXAMPLES / "sloshing_coarse.toml",
+                     VIOLENT + [f"components.projection.type={projection}"])
+    sim = build_simulation(case)
+    values = []
+    with single_threaded_blas():
+        while not sim.finished:
+            sim.step()
+            values.append(sim.probe_values[0])
+    p1 = np.array(values[-250:])
+    return float(np.abs(p1[1:-1] - 0.5 * (p1[:-2] + p1[2:])).mean()), float(p1.mean())
+
+
+def test_violent_sloshing_pressure_does_not_alternate_with_the_exact_projection():
+    # measured: exact 70 Pa against a mean of 2.2 kPa (3 %); the paper's Laplacian PPE 927 Pa
+    # (42 %) in the same window
+    alternation, mean = _alternation("exact")
+    assert alternation < 0.1 * mean
+    alternation, mean = _alternation("laplacian")
+    assert alternation > 0.2 * mean
