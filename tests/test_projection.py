@@ -98,3 +98,20 @@ def test_violent_sloshing_pressure_does_not_alternate_with_the_exact_projection(
     assert alternation < 0.1 * mean
     alternation, mean = _alternation("laplacian")
     assert alternation > 0.2 * mean
+
+
+def test_exact_projection_matrix_is_the_normal_matrix_of_the_gradient():
+    import scipy.sparse as sp
+
+    sim = _dam_break_before_pressure({"type": "exact", "stabilisation": 0.0})
+    s = sim.settings
+    g = sim.gradient.matrix(sim.state.position, sim.neighbors, sim.fluid, sim.carries,
+                            s.radii["gradient"], sim.n0["pressure_gradient"], sim.kernel)
+    assert abs(sim.projection.gradient_matrix(sim) - g).max() <= 1e-12 * abs(g).max()
+    matrix, _ = stages._assemble(sim, sim.state.surface)
+    rows = sim.pressure_particles
+    free = ~sim.state.surface[rows]
+    g_free = g[:, rows[free]]
+    expected = (g_free.T @ g_free).toarray()
+    assert np.allclose(matrix[free][:, free].toarray(), expected, rtol=0, atol=1e-10 * expected.max())
+    assert sp.isspmatrix_csr(matrix)

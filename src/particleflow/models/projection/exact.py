@@ -57,6 +57,142 @@ def pair_divergence_loop(position, velocity, indptr, indices, target, carries, r
     return out
 
 
+@nb.njit(parallel=True)  # cached through core.specialise
+def gradient_rows_loop(position, indptr, indices, fluid, carries, re, scale, w):
+    """Eq. 4's matrix G by rows: for fluid particle i, entries (column, vector) start at
+    ``start[i]``: first (i, sum_j g_ij), then (j, g_ij) for every carrying neighbour within re,
+    g_ij = scale w(r_ij) r_ij / r_ij^2 (the coefficient of P_j in <grad P>_i)."""
+    n, dim = position.shape
+    re2 = re * re
+    count = np.zeros(n + 1, dtype=np.int64)
+    for i in nb.prange(n):
+        if not fluid[i]:
+            continue
+        c = 1
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            if carries[j] and squared_distance(position, i, j) < re2:
+                c += 1
+        count[i + 1] = c
+    start = np.cumsum(count)
+    column = np.empty(start[n], dtype=np.int64)
+    vector = np.zeros((start[n], dim))
+    for i in nb.prange(n):
+        slot = start[i]
+        if slot == start[i + 1]:
+            continue
+        column[slot] = i
+        diagonal = slot
+        slot += 1
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            if not carries[j]:
+                continue
+            r2 = squared_distance(position, i, j)
+            if r2 >= re2:
+                continue
+            c = scale / r2 * w(np.sqrt(r2), re)
+            column[slot] = j
+            for d in range(dim):
+                value = c * (position[j, d] - position[i, d])
+                vector[slot, d] = value
+                vector[diagonal, d] += value
+            slot += 1
+    return start, column, vector
+
+
+@nb.njit(cache=True)
+def _by_column(start, column, n):
+    """For each particle j, the entries of G that lie in its column (a counting sort)."""
+    count = np.zeros(n + 1, dtype=np.int64)
+    for e in range(column.size):
+        count[column[e] + 1] += 1
+    begin = np.cumsum(count)
+    fill = begin[:-1].copy()
+    entries = np.empty(column.size, dtype=np.int64)
+    owner = np.empty(column.size, dtype=np.int64)
+    for i in range(n):
+        for e in range(start[i], start[i + 1]):
+            entries[fill[column[e]]] = e
+            owner[e] = i
+            fill[column[e]] += 1
+    return begin, entries, owner
+
+
+@nb.njit(cache=True, parallel=True)
+def normal_matrix_loop(start, column, vector, begin, entries, owner, rows, row_of, dirichlet,
+                       chunks):
+    """CSR of G_f^T G_f over the pressure-carrying particles ``rows`` (in that order; ``row_of``
+    maps a particle to its row): A_jk = sum_i g_i(j) . g_i(k) over the fluid i whose gradient
+    involves both, Dirichlet columns left out (P = 0 there); a Dirichlet row holds only its
+    diagonal, 0 (the caller sets it). ``anchored[r]``: row r couples to a Dirichlet particle.
+
+    Two passes over the rows, in ``chunks`` with one marker array each (where column c sits
+    in the current row), so no row allocates: the first counts each row's columns, the second
+    fills the exact CSR and sorts each row."""
+    nrows = rows.size
+    target = np.empty(column.size, dtype=np.int64)  # the row of each entry's column, -1: P = 0
+    for f in nb.prange(column.size):
+        target[f] = -1 if dirichlet[column[f]] else row_of[column[f]]
+    size = np.zeros(nrows + 1, dtype=np.int64)
+    anchored = np.zeros(nrows, dtype=np.bool_)
+    for chunk in nb.prange(chunks):
+        seen = np.full(nrows, -1, dtype=np.int64)
+        for r in range(chunk * nrows // chunks, (chunk + 1) * nrows // chunks):
+            j = rows[r]
+            if dirichlet[j]:
+                size[r + 1] = 1
+                anchored[r] = True
+                continue
+            count = 0
+            for m in range(begin[j], begin[j + 1]):
+                i = owner[entries[m]]
+                for f in range(start[i], start[i + 1]):
+                    c = target[f]
+                    if c < 0:
+                        anchored[r] = True
+                    elif seen[c] != r:
+                        seen[c] = r
+                        count += 1
+            size[r + 1] = count
+    indptr = np.cumsum(size)
+    cols = np.empty(indptr[nrows], dtype=np.int64)
+    data = np.zeros(indptr[nrows])
+    for chunk in nb.prange(chunks):
+        slot_of = np.full(nrows, -1, dtype=np.int64)
+        for r in range(chunk * nrows // chunks, (chunk + 1) * nrows // chunks):
+            base = indptr[r]
+            j = rows[r]
+            if dirichlet[j]:
+                cols[base] = r
+                continue
+            used = 0
+            for m in range(begin[j], begin[j + 1]):
+                e = entries[m]
+                i = owner[e]
+                for f in range(start[i], start[i + 1]):
+                    c = target[f]
+                    if c < 0:
+                        continue
+                    value = 0.0
+                    for d in range(vector.shape[1]):
+                        value += vector[e, d] * vector[f, d]
+                    if slot_of[c] < 0:
+                        slot_of[c] = base + used
+                        cols[base + used] = c
+                        used += 1
+                    data[slot_of[c]] += value
+            for q in range(base, base + used):  # reset the markers, then sort the row
+                slot_of[cols[q]] = -1
+            for q in range(base + 1, base + used):
+                c, v = cols[q], data[q]
+                p = q - 1
+                while p >= base and cols[p] > c:
+                    cols[p + 1], data[p + 1] = cols[p], data[p]
+                    p -= 1
+                cols[p + 1], data[p + 1] = c, v
+    return indptr, cols, data, anchored
+
 class ExactProjection(Projection):
     """A = G_f^T G_f + epsilon A_lap over the free rows (G_f: the gradient's fluid rows and free
     columns; A_lap: the Laplacian model's PPE matrix), D = -G^T (with the walls' velocity).
@@ -88,37 +224,45 @@ class ExactProjection(Projection):
                             f"weight and a matrix), not {sim.gradient.name!r}")
         return pair_weight(sim.kernel)
 
-    def gradient_matrix(self, sim) -> sp.csr_matrix:
-        """G over the fluid rows (N D of them) and the carrying particles' columns (in PPE row
-        order), for this step's positions; built once per pressure stage."""
+    def _gradient_rows(self, sim):
+        """G by rows for this step's positions (built once per pressure stage)."""
         key = (sim.state.step, id(sim.neighbors))
         if self._gradient is not None and self._gradient[0] == key:
             return self._gradient[1]
-        self._pair_weight(sim)
         s = sim.settings
-        full = sim.gradient.matrix(sim.state.position, sim.neighbors, sim.fluid, sim.carries,
-                                   s.radii["gradient"], sim.n0["pressure_gradient"], sim.kernel)
-        matrix = full[:, sim.pressure_particles].tocsr()
-        self._gradient = (key, matrix)
-        return matrix
+        rows = specialise(gradient_rows_loop, self._pair_weight(sim))(
+            sim.state.position, sim.neighbors.indptr, sim.neighbors.indices, sim.fluid,
+            sim.carries, s.radii["gradient"],
+            sim.state.position.shape[1] / sim.n0["pressure_gradient"])
+        self._gradient = (key, rows)
+        return rows
+
+    def gradient_matrix(self, sim) -> sp.csr_matrix:
+        """G as a sparse matrix: N D rows (particle i, axis d), one column per particle."""
+        start, column, vector = self._gradient_rows(sim)
+        n, dim = sim.state.position.shape
+        owner = np.repeat(np.arange(n), np.diff(start))
+        rows = (owner[:, None] * dim + np.arange(dim)).ravel()
+        return sp.csr_matrix((vector.ravel(), (rows, np.repeat(column, dim))),
+                             shape=(n * dim, n))
 
     def matrix(self, sim, dirichlet):
-        g = self.gradient_matrix(sim)
+        start, column, vector = self._gradient_rows(sim)
+        begin, entries, owner = _by_column(start, column, sim.state.count)
         rows = sim.pressure_particles
+        indptr, cols, data, anchored = normal_matrix_loop(
+            start, column, vector, begin, entries, owner, rows, sim.pressure_row, dirichlet,
+            8 * nb.get_num_threads())
         boundary = dirichlet[rows]
-        full = (g.T @ g).tocsr()
-        keep = sp.diags((~boundary).astype(np.float64))
-        matrix = (keep @ full @ keep).tocsr()
+        size = rows.size
+        matrix = sp.csr_matrix((data, cols, indptr), shape=(size, size))
         diagonal = matrix.diagonal()
         scale = float(diagonal[~boundary].mean()) if (~boundary).any() else 1.0
-        matrix = matrix + sp.diags(np.where(boundary, scale, 0.0))
-        anchored = boundary | ((abs(full) @ boundary.astype(np.float64)) > 0.0)
+        matrix.data[indptr[:-1][boundary]] = scale
         if self.stabilisation > 0.0:
             laplacian, laplacian_anchored = LaplacianProjection().matrix(sim, dirichlet)
-            matrix = matrix + self.stabilisation * laplacian
+            matrix = (matrix + self.stabilisation * laplacian).tocsr()
             anchored |= laplacian_anchored
-        matrix = matrix.tocsr()
-        matrix.eliminate_zeros()
         matrix.sort_indices()
         return matrix, anchored
 
