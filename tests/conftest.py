@@ -18,6 +18,9 @@ def registered(family: str) -> list[str]:
 
 
 def component(family: str, name: str, **params):
+    """A registered model; with no parameters given, its ``example`` (if it has one)."""
+    if not params:
+        params = dict(REGISTRY.get(family, name).example)
     return REGISTRY.create(family, {"type": name, **params})
 
 

@@ -19,6 +19,9 @@ class Component(ABC):
     name: ClassVar[str] = ""
     params: ClassVar[dict[str, Param]] = {}
     reference: ClassVar[str] = ""
+    #: parameters that make a valid instance for the contract tests, where the defaults alone
+    #: do not (a model that needs a user's data file, for example)
+    example: ClassVar[dict[str, Any]] = {}
 
     def __init__(self, **values: Any):
         where = f"components.{self.family}" if self.family else self.name

@@ -220,6 +220,9 @@ class Motion(Component):
     def rigid_transform(self, t: float, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Positions and velocities at time t of points given at their t = 0 positions."""
 
+    def check_end_time(self, end: float) -> None:
+        """Refuse (CaseError on ``time.end``) a run that would outlast the motion's definition."""
+
     def frame(self, t: float, dim: int) -> tuple[np.ndarray, np.ndarray]:
         """The rigid map x = R p + c at time t as (c, R), read off the images of the origin and
         the unit vectors, so any rigid motion gets it (and its inverse) without writing one."""

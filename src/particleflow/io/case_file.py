@@ -239,6 +239,7 @@ def validate(raw: dict, registry: Registry | None = None) -> Case:
                                     f"(time.dt = {values['time']['dt']!r} s)")
     values["geometry"] = _geometry(raw.get("geometry"), values["case"]["spacing"])
     components = _components(raw, registry)
+    components["motion"].check_end_time(values["time"]["end"])
     values["motion"] = components["motion"].describe()
     values["components"] = {family: c.describe() for family, c in components.items()
                             if family != "motion"}

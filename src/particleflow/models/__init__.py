@@ -20,6 +20,7 @@ from .linear_solver.direct import DirectSolver
 from .motion.fixed import FixedMotion
 from .motion.harmonic import HarmonicMotion
 from .motion.roll import RollMotion
+from .motion.tabulated import TabulatedMotion
 from .projection.exact import ExactProjection
 from .projection.laplacian import LaplacianProjection
 from .source.divergence import DivergenceSource
@@ -36,7 +37,7 @@ BUILTINS = (
     WallDummyBoundary,
     KoshizukaCollision, NoCollision,
     AmgCG, CG, DirectSolver,
-    FixedMotion, HarmonicMotion, RollMotion,
+    FixedMotion, HarmonicMotion, RollMotion, TabulatedMotion,
     LaplacianProjection, ExactProjection,
 )
 
