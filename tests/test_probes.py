@@ -56,14 +56,18 @@ def test_probes_move_with_the_tank(coarse_sloshing):
 def test_elevation_gauge_reads_the_fill_depth_at_rest_and_in_the_tank_frame(coarse_sloshing):
     sim = build_simulation(coarse_sloshing)
     depth = coarse_sloshing.values["geometry"]["tank"]["fill_depth"]
-    gauges = [p for p in sim.probes if p.kind == "elevation"]
-    assert gauges and all(g.read(sim) == pytest.approx(depth) for g in gauges)
+    gauges = [p for p in sim.probes if p.kind in ("elevation", "runup")]
+    assert len(gauges) == 4
+    assert all(g.read(sim) == pytest.approx(depth, abs=0.15 * sim.settings.spacing)
+               for g in gauges)
     fluid = sim.state.kind == FLUID
     sim.state.time = 0.3
     sim.state.position, _ = sim.motion.rigid_transform(0.3, sim.state.reference_position)
-    assert all(g.read(sim) == pytest.approx(depth) for g in gauges)
-    sim.state.position[fluid & (sim.state.position[:, 1] > 0.2), 1] += 0.01  # raise the top
-    assert all(g.read(sim) == pytest.approx(depth + 0.01) for g in gauges)
+    close = 0.15 * sim.settings.spacing
+    assert all(g.read(sim) == pytest.approx(depth, abs=close) for g in gauges)
+    # raise the top by 1 cm: the water stretched upwards, as a crest is (no gap in it)
+    sim.state.position[fluid, 1] *= (depth + 0.01) / depth
+    assert all(g.read(sim) == pytest.approx(depth + 0.01, abs=close) for g in gauges)
 
 
 def test_centroid_probe_reads_the_fluid_centre_in_the_tank_frame():
@@ -89,3 +93,32 @@ axis = 1
     fluid = sim.state.kind == FLUID
     sim.state.position[fluid, 0] += 0.004
     assert cx.read(sim) == pytest.approx(width / 2 + 0.004)
+
+
+def _gauges(sim, *names):
+    return [next(p for p in sim.probes if p.name == name) for name in names]
+
+
+@pytest.mark.parametrize("x", [0.004, 0.4, 0.796])
+def test_elevation_gauge_reads_the_still_water_depth_at_walls_and_inside(coarse_sloshing, x):
+    from particleflow.cases.probes import ElevationProbe
+
+    sim = build_simulation(coarse_sloshing)
+    depth = coarse_sloshing.values["geometry"]["tank"]["fill_depth"]
+    gauge = ElevationProbe("g", x, coarse_sloshing.spacing)
+    assert gauge.read(sim) == pytest.approx(depth, abs=0.15 * coarse_sloshing.spacing)
+
+
+def test_a_splashed_particle_moves_the_runup_gauge_but_not_the_elevation_gauge(coarse_sloshing):
+    sim = build_simulation(coarse_sloshing)
+    depth = coarse_sloshing.values["geometry"]["tank"]["fill_depth"]
+    spacing = coarse_sloshing.spacing
+    surface, runup = _gauges(sim, "right_surface", "right_wall")
+    assert runup.read(sim) == pytest.approx(depth, abs=1e-9)
+    # one particle from the top row at the left wall, thrown 6 cm above the right wall's crest
+    fluid = np.flatnonzero(sim.state.kind == FLUID)
+    top_row = fluid[np.isclose(sim.state.position[fluid, 1], sim.state.position[fluid, 1].max())]
+    splash = top_row[np.argmin(sim.state.position[top_row, 0])]
+    sim.state.position[splash] = [0.796, depth - 0.5 * spacing + 0.06]
+    assert runup.read(sim) == pytest.approx(depth + 0.06, abs=1e-9)
+    assert surface.read(sim) == pytest.approx(depth, abs=0.6 * spacing)

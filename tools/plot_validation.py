@@ -105,7 +105,7 @@ def peaks(args) -> None:
     manifest, table = _manifest(args.run), read_probes(args.run)
     period = 2 * np.pi / args.omega
     probes = manifest["case"]["probes"]
-    columns = [p["name"] for p in probes if p["type"] in ("pressure", "elevation")]
+    columns = [p["name"] for p in probes if p["type"] in ("pressure", "elevation", "runup")]
     print("| period | " + " | ".join(
         f"{n} max ({'kPa' if p['type'] == 'pressure' else 'm'})" for n, p in
         zip(columns, [p for p in probes if p['type'] in ('pressure', 'elevation')])) + " |")
@@ -118,7 +118,7 @@ def peaks(args) -> None:
             if p["type"] == "pressure":
                 pressure = _smoothed(table, p["name"], args.smooth)
                 cells.append(f"{np.nanmax(pressure[window]) / 1e3:.2f}")
-            elif p["type"] == "elevation":
+            elif p["type"] in ("elevation", "runup"):
                 cells.append(f"{np.nanmax(table[p['name']][window]):.3f}")
         print(f"| {k + 1} ({k * period:.2f}-{(k + 1) * period:.2f} s) | " + " | ".join(cells)
               + " |")
@@ -142,7 +142,7 @@ def difference(args) -> None:
     n = min(first["time"].size, second["time"].size)
     t = first["time"][:n]
     probes = [p for p in _manifest(args.runs[0])["case"]["probes"]
-              if p["type"] in ("pressure", "elevation")]
+              if p["type"] in ("pressure", "elevation", "runup")]
     print("| window (s) | " + " | ".join(
         f"{p['name']}: max diff / max ({'Pa' if p['type'] == 'pressure' else 'm'})"
         for p in probes) + " |")
@@ -167,7 +167,7 @@ def summary(args) -> None:
     pressures first averaged over ``--smooth`` s (0: the raw per-step values)."""
     labels = args.labels or [Path(r).name for r in args.runs]
     probes = [p for p in _manifest(args.runs[0])["case"]["probes"]
-              if p["type"] in ("pressure", "elevation")]
+              if p["type"] in ("pressure", "elevation", "runup")]
     print("| run | " + " | ".join(f"{p['name']} max ({'kPa' if p['type'] == 'pressure' else 'm'})"
                                    for p in probes) + " |")
     print("|---" * (len(probes) + 1) + "|")

@@ -47,17 +47,20 @@ def run_metrics(folder: str | Path, after: float = 0.0, smooth: float = 0.0) -> 
                          f"(the run ends at {probes['time'][-1]:.4g} s)")
     metrics: dict = {"steps": int(manifest.get("steps", 0)),
                      "wall_seconds": float(manifest.get("wall_seconds", np.nan))}
-    elevations = []
+    elevations, runups = [], []
     for probe in case["probes"]:
         name = probe["name"]
         if probe["type"] == "pressure":
             series = moving_mean(probes["time"], probes[name], smooth)
             metrics[f"peak_{name}_Pa"] = float(np.nanmax(series[keep]))
-        elif probe["type"] == "elevation":
+        elif probe["type"] in ("elevation", "runup"):
             top = float(np.nanmax(probes[name][keep]))
             metrics[f"max_{name}_m"] = top
-            elevations.append(top)
+            (runups if probe["type"] == "runup" else elevations).append(top)
     tank = case["geometry"].get("tank")
+    # run-up from the run-up gauges; folders written before they existed have elevation
+    # gauges that measured the same (the highest particle)
+    elevations = runups or elevations
     if elevations:
         metrics["max_runup_m"] = max(elevations)
         if tank and tank.get("roof"):

@@ -6,9 +6,13 @@ the offset, so a pressure field that is linear in space is read exactly from a s
 neighbourhood; free-surface particles (P = 0) take part like any other. The point is given in the
 tank frame at t = 0 and moves with the tank.
 
-``elevation``: the height of the liquid at x (both in the tank frame): the top of the highest
-fluid particle (its centre + l0/2) within half a window of x. At a wall this is the run-up;
-a splash above the gauge counts, as it would for a wave probe wire.
+``elevation``: the height of the free surface at x (both in the tank frame), found along the
+vertical as the lowest height where the fluid's kernel sum falls to half of what a full
+neighbourhood would hold there (SPH codes' wave gauges). A splashed particle above a crest does
+not count: one particle holds less than half the sum.
+
+``runup``: the top of the highest fluid particle (its centre + l0/2) within half a window of x.
+At a wall this is the run-up; every splash above the gauge counts, as on a wave probe wire.
 
 ``extent``: the largest coordinate of any fluid particle along an axis (e.g. the surge front of a
 dam break).
@@ -62,6 +66,69 @@ def column_top(position, include, origin, axes, x, half_width):
     return top
 
 
+@nb.njit(cache=True, inline="always")
+def _wendland(q):
+    """Wendland's C2 function in 2-D without its normalisation, for q = r / R < 1."""
+    if q >= 1.0:
+        return 0.0
+    a = 1.0 - q
+    return a * a * a * a * (1.0 + 4.0 * q)
+
+
+@nb.njit(cache=True)
+def surface_height(position, fluid, solid, origin, axes, x, radius, step, bottom, normal):
+    """The lowest tank-frame height above ``bottom`` on the vertical through tank-frame x where
+    fluid fraction = sum_fluid W / (normal - sum_solid W) falls below 1/2 (W: Wendland C2 of
+    support ``radius``; ``normal``: the sum of a full lattice), interpolated between samples
+    ``step`` apart. ``bottom`` when the fraction is below 1/2 already there (a dry gauge)."""
+    n, dim = position.shape
+    across = np.empty(n)
+    up = np.empty(n)
+    near = np.empty(n, dtype=np.int64)
+    count = 0
+    top = bottom
+    for i in range(n):
+        if not (fluid[i] or solid[i]):
+            continue
+        a = 0.0
+        u = 0.0
+        for d in range(dim):
+            delta = position[i, d] - origin[d]
+            a += delta * axes[d, 0]
+            u += delta * axes[d, 1]
+        if abs(a - x) < radius:
+            across[count] = a - x
+            up[count] = u
+            near[count] = i
+            count += 1
+            if fluid[i] and u > top:
+                top = u
+    previous_z = bottom
+    previous = 1.0
+    z = bottom
+    while z <= top + radius:
+        wet = 0.0
+        dry = 0.0
+        for m in range(count):
+            dz = up[m] - z
+            r2 = across[m] * across[m] + dz * dz
+            if r2 < radius * radius:
+                w = _wendland(np.sqrt(r2) / radius)
+                if fluid[near[m]]:
+                    wet += w
+                else:
+                    dry += w
+        room = normal - dry
+        fraction = wet / room if room > 1e-9 * normal else 1.0
+        if fraction < 0.5:
+            if z == bottom:
+                return bottom
+            return previous_z + (previous - 0.5) / (previous - fraction) * (z - previous_z)
+        previous_z, previous = z, fraction
+        z += step
+    return top + radius
+
+
 class PressureProbe:
     kind = "pressure"
 
@@ -82,7 +149,32 @@ class PressureProbe:
 
 
 class ElevationProbe:
+    """The free surface along the vertical through x (see the module)."""
+
     kind = "elevation"
+
+    def __init__(self, name: str, x: float, spacing: float, support: float = 3.0):
+        self.name = name
+        self.x = x
+        self.spacing = spacing
+        self.radius = support * spacing
+        # the kernel sum of a full lattice around a point: the interior value of the sum
+        offsets = np.arange(-int(support) - 1, int(support) + 2) * spacing
+        grid = np.hypot(*np.meshgrid(offsets + 0.5 * spacing, offsets + 0.5 * spacing))
+        self.normal = float(sum(_wendland(q) for q in (grid / self.radius).ravel()))
+
+    def read(self, simulation) -> float:
+        state = simulation.state
+        origin, axes = simulation.motion.frame(state.time, state.position.shape[1])
+        return float(surface_height(state.position, simulation.fluid, ~simulation.fluid, origin,
+                                    axes, self.x, self.radius, 0.25 * self.spacing, 0.0,
+                                    self.normal))
+
+
+class RunUpProbe:
+    """The top of the highest fluid particle near x (see the module)."""
+
+    kind = "runup"
 
     def __init__(self, name: str, x: float, window: float, spacing: float):
         self.name = name

@@ -115,6 +115,13 @@ PROBES = {
         "name": Param(REQUIRED, "column name in probes.csv", kind=str),
         "type": Param("elevation", "probe type", kind=str),
         "x": Param(REQUIRED, "gauge position across the tank, tank frame", unit="m"),
+        "support": Param(3.0, "radius of the kernel sum that finds the surface, in l0",
+                         low=2.0, high=10.0),
+    },
+    "runup": {
+        "name": Param(REQUIRED, "column name in probes.csv", kind=str),
+        "type": Param("runup", "probe type", kind=str),
+        "x": Param(REQUIRED, "gauge position across the tank, tank frame", unit="m"),
         "window": Param(2.0, "width of the column searched, in l0", low=0.0, low_open=True,
                         high=20.0),
     },
@@ -374,7 +381,7 @@ def _probes(raw: Any, values: dict) -> list[dict]:
                 if not -1e-9 <= x <= top + 1e-9:
                     raise CaseError(f"{where}.position[{d}]", f"{x!r} m is outside the tank "
                                                               f"[0, {top}]")
-        if kind == "elevation" and not -1e-9 <= probe["x"] <= tank["width"] + 1e-9:
+        if kind in ("elevation", "runup") and not -1e-9 <= probe["x"] <= tank["width"] + 1e-9:
             raise CaseError(f"{where}.x", f"{probe['x']!r} m is outside the tank "
                                           f"[0, {tank['width']}]")
         out.append(probe)
@@ -384,7 +391,8 @@ def _probes(raw: Any, values: dict) -> list[dict]:
 def build_simulation(case: Case):
     """The simulation a validated case describes."""
     from ..cases.layout import layout
-    from ..cases.probes import CentroidProbe, ElevationProbe, ExtentProbe, PressureProbe
+    from ..cases.probes import (CentroidProbe, ElevationProbe, ExtentProbe, PressureProbe,
+                                RunUpProbe)
     from ..core.state import ParticleState
     from ..solver.settings import Settings
     from ..solver.simulation import Simulation
@@ -409,8 +417,10 @@ def build_simulation(case: Case):
             probes.append(PressureProbe(probe["name"], probe["position"],
                                         probe["radius"] * spacing))
         elif probe["type"] == "elevation":
-            probes.append(ElevationProbe(probe["name"], probe["x"], probe["window"] * spacing,
-                                         spacing))
+            probes.append(ElevationProbe(probe["name"], probe["x"], spacing, probe["support"]))
+        elif probe["type"] == "runup":
+            probes.append(RunUpProbe(probe["name"], probe["x"], probe["window"] * spacing,
+                                     spacing))
         elif probe["type"] == "centroid":
             probes.append(CentroidProbe(probe["name"], probe["axis"]))
         else:

@@ -51,7 +51,7 @@ def pressure_histories(folder: Path, manifest: dict, table: dict) -> Path | None
 
 
 def elevation_histories(folder: Path, manifest: dict, table: dict) -> Path | None:
-    names = _probe_columns(manifest, "elevation")
+    names = _probe_columns(manifest, "elevation") + _probe_columns(manifest, "runup")
     if not names:
         return None
     figure = Figure(figsize=(8.0, 3.2), layout="constrained")
