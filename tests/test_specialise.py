@@ -1,4 +1,5 @@
-"""Kernel-specialised loops: same numbers as the template, and cached across processes."""
+"""Loop templates specialised to a kernel and a pair body: same numbers as the template called
+with the functions as arguments, and cached across processes."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ import sys
 import numba as nb
 import numpy as np
 
-from particleflow.core.loops import number_density_loop
+from particleflow.core.templates import scalar_pair_sum, weight_term
 from particleflow.core.neighbors import find_neighbors
 from particleflow.core.specialise import specialise
 
@@ -20,11 +21,12 @@ def test_specialised_loop_matches_the_template_for_every_kernel():
     neighbors = find_neighbors(points, 0.021)
     for name in ("nonsingular", "koshizuka"):
         weight = component("kernel", name).weight
-        direct = number_density_loop(points, neighbors.indptr, neighbors.indices, 0.021, weight,
-                                     np.empty(len(points)))
-        bound = specialise(number_density_loop, weight)(points, neighbors.indptr,
-                                                        neighbors.indices, 0.021,
-                                                        np.empty(len(points)))
+        everyone = np.ones(len(points), dtype=np.bool_)
+        args = (points, points, neighbors.indptr, neighbors.indices, everyone, everyone, 0.021,
+                1.0)
+        direct = scalar_pair_sum(*args, weight, weight_term, np.empty(len(points)))
+        bound = specialise(scalar_pair_sum, weight, term=weight_term)(*args,
+                                                                      np.empty(len(points)))
         assert np.array_equal(direct, bound)
 
 
@@ -35,8 +37,10 @@ def test_a_weight_that_cannot_be_imported_is_bound_in_python():
 
     points = lattice(4, 0.01)
     neighbors = find_neighbors(points, 0.015)
-    out = specialise(number_density_loop, flat)(points, neighbors.indptr, neighbors.indices,
-                                                0.015, np.empty(16))
+    everyone = np.ones(16, dtype=np.bool_)
+    out = specialise(scalar_pair_sum, flat, term=weight_term)(
+        points, points, neighbors.indptr, neighbors.indices, everyone, everyone, 0.015, 1.0,
+        np.empty(16))
     assert np.array_equal(out, np.diff(neighbors.indptr).astype(float))
 
 

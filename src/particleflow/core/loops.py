@@ -1,8 +1,7 @@
-"""Compiled loops shared by the scheme and several models.
+"""Compiled helpers shared by the loop templates (core/templates.py) and the number density.
 
-Each takes the kernel's compiled ``w(r, re)`` as an argument; numba specialises one loop per
-kernel, so no Python function is called per particle or per pair. Callers bind the kernel with
-:func:`particleflow.core.specialise.specialise`, which makes the specialised loop cacheable.
+The number density is a pair sum of the kernel weight, looped by the scalar template; callers
+bind the kernel with :func:`particleflow.core.specialise.specialise`.
 """
 
 from __future__ import annotations
@@ -21,25 +20,13 @@ def squared_distance(position, i, j):
     return total
 
 
-@nb.njit(parallel=True)  # cached through core.specialise
-def number_density_loop(position, indptr, indices, re, w, out):
-    """n_i = sum_{j != i, r_ij < re} w(r_ij, re) over all particles (Koshizuka & Oka 1996)."""
-    n, dim = position.shape
-    re2 = re * re
-    for i in nb.prange(n):
-        total = 0.0
-        for k in range(indptr[i], indptr[i + 1]):
-            j = indices[k]
-            r2 = squared_distance(position, i, j)
-            if r2 < re2:
-                total += w(np.sqrt(r2), re)
-        out[i] = total
-    return out
-
-
 def number_density(position, neighbors, re, kernel) -> np.ndarray:
-    out = np.empty(position.shape[0])
+    """n_i = sum_{j != i, r_ij < re} w(r_ij, re) over all particles (Koshizuka & Oka 1996)."""
     from .specialise import specialise
+    from .templates import scalar_pair_sum, weight_term
 
-    return specialise(number_density_loop, kernel.weight)(position, neighbors.indptr,
-                                                          neighbors.indices, re, out)
+    everyone = np.ones(position.shape[0], dtype=np.bool_)
+    out = np.empty(position.shape[0])
+    return specialise(scalar_pair_sum, kernel.weight, term=weight_term)(
+        position, position, neighbors.indptr, neighbors.indices, everyone, everyone, re, 1.0,
+        out)

@@ -51,6 +51,7 @@ def _fingerprint(*functions) -> str:
     digest = hashlib.sha256(f"{numba.__version__} {sys.version}".encode())
     files = {Path(sys.modules[f.__module__].__file__) for f in functions}
     files.add(Path(__file__).with_name("loops.py"))
+    files.add(Path(__file__).with_name("templates.py"))
     for path in sorted(files):
         digest.update(path.read_bytes())
     return digest.hexdigest()[:16]
@@ -67,18 +68,20 @@ def _global_import(name: str, value) -> str:
     raise TypeError(f"global {name!r} of a loop template is not importable")
 
 
-def _source(template, weight, parameter: str) -> str:
-    """The template's own source, its ``parameter`` turned into a global bound to ``weight``."""
+def _source(template, bound: dict) -> str:
+    """The template's own source, each parameter of ``bound`` turned into a global bound to its
+    compiled function."""
     tree = ast.parse(textwrap.dedent(inspect.getsource(template.py_func)))
     definition = tree.body[0]
-    definition.args.args = [a for a in definition.args.args if a.arg != parameter]
+    definition.args.args = [a for a in definition.args.args if a.arg not in bound]
     options = ", ".join(f"{k}={v!r}" for k, v in sorted(template.targetoptions.items())
                         if k in ("parallel", "fastmath", "error_model") and v is not None)
     definition.decorator_list = [ast.parse(f"numba.njit(cache=True, {options})").body[0].value]
     namespace = template.py_func.__globals__
     used = sorted(n for n in template.py_func.__code__.co_names if n in namespace)
-    lines = ["import numba"] + [_global_import(n, namespace[n]) for n in used if n != "numba"]
-    lines.append(_global_import(parameter, weight))
+    lines = ["import numba"] + [_global_import(n, namespace[n]) for n in used
+                                if n != "numba" and n not in bound]
+    lines += [_global_import(name, function) for name, function in bound.items()]
     return "\n".join(lines) + "\n\n\n" + ast.unparse(tree) + "\n\n\nspecialised = " + \
         definition.name + "\n"
 
@@ -91,40 +94,48 @@ def _load(path: Path):
     return module.specialised
 
 
-def specialise(template, weight, parameter: str = "w"):
-    """``template`` with its argument ``parameter`` bound to the compiled ``weight``.
+def specialise(template, weight=None, parameter: str = "w", **functions):
+    """``template`` with its function arguments bound to compiled functions: ``parameter``
+    (default ``w``) to ``weight``, and each keyword to its function (a loop template's pair
+    body, see core/templates.py).
 
-    Falls back to binding in Python (correct, compiled per process) when either function cannot
+    Falls back to binding in Python (correct, compiled per process) when a function cannot
     be imported by name or the cache folder cannot be written.
     """
-    key = (template, weight, parameter)
+    bound = dict(functions)
+    if weight is not None:
+        bound = {parameter: weight, **bound}
+    key = (template, tuple(sorted(bound.items(), key=lambda item: item[0])))
     if key in _MEMO:
         return _MEMO[key]
     specialised = None
-    if _importable(template.py_func) and _importable(weight.py_func):
-        name = (f"{template.__name__}__{weight.__name__}__"
-                f"{_fingerprint(template.py_func, weight.py_func)}")
-        path = cache_folder() / f"{name}.py"
+    if _importable(template.py_func) and all(_importable(f.py_func) for f in bound.values()):
+        names = "__".join(f.__name__ for f in bound.values())
+        fingerprint = _fingerprint(template.py_func, *(f.py_func for f in bound.values()))
+        path = cache_folder() / f"{template.__name__}__{names}__{fingerprint}.py"
         try:
             if not path.exists():
                 path.parent.mkdir(parents=True, exist_ok=True)
                 temporary = path.with_suffix(f".{os.getpid()}.tmp")
-                temporary.write_text(_source(template, weight, parameter))
+                temporary.write_text(_source(template, bound))
                 os.replace(temporary, path)  # atomic: concurrent processes write the same text
             specialised = _load(path)
         except (OSError, ImportError, TypeError, SyntaxError):
             specialised = None  # unwritable cache or an unusual template: bind in Python
     if specialised is None:
-        specialised = _bound(template, weight, parameter)
+        specialised = _bound(template, bound)
     _MEMO[key] = specialised
     return specialised
 
 
-def _bound(template, weight, parameter):
+def _bound(template, bound: dict):
     names = list(inspect.signature(template.py_func).parameters)
-    at = names.index(parameter)
+    positions = sorted((names.index(name), function) for name, function in bound.items())
 
     def call(*args):
-        return template(*args[:at], weight, *args[at:])
+        full = list(args)
+        for at, function in positions:
+            full.insert(at, function)
+        return template(*full)
 
     return call

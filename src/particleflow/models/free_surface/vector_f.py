@@ -6,41 +6,27 @@ import numpy as np
 from ...core.interfaces import FreeSurface
 from ...core.params import Param
 from ...core.state import FLUID
-from ...core.loops import squared_distance
 from ...core.specialise import specialise
+from ...core.templates import along_pair, vector_pair_sum
 
 
-@nb.njit(parallel=True)  # cached through core.specialise
-def surface_vector_norm_loop(position, indptr, indices, re, scale, w, out):
-    """|F_i| with F_i = D/n0 sum_j (r_i - r_j)/|r_i - r_j| w(|r_ij|)  (eq. 8)."""
-    n, dim = position.shape
-    re2 = re * re
-    vector = np.empty((n, dim))
-    for i in nb.prange(n):
-        for d in range(dim):
-            vector[i, d] = 0.0
-        for k in range(indptr[i], indptr[i + 1]):
-            j = indices[k]
-            r2 = squared_distance(position, i, j)
-            if r2 >= re2:
-                continue
-            r = np.sqrt(r2)
-            c = w(r, re) / r
-            for d in range(dim):
-                vector[i, d] -= c * (position[j, d] - position[i, d])
-        norm2 = 0.0
-        for d in range(dim):
-            norm2 += vector[i, d] * vector[i, d]
-        out[i] = scale * np.sqrt(norm2)
-    return out
+@nb.njit(cache=True, inline="always")
+def away_from_neighbour(field, i, j, r2, weight):
+    """-w / |r_ij|: F's coefficient of r_ij = r_j - r_i (eq. 8 sums (r_i - r_j)/r w)."""
+    return -(weight / np.sqrt(r2))
 
 
 def surface_vector_norms(inputs):
-    out = np.empty(inputs.position.shape[0])
-    dim = inputs.position.shape[1]
-    return specialise(surface_vector_norm_loop, inputs.kernel.weight)(
-        inputs.position, inputs.neighbors.indptr, inputs.neighbors.indices, inputs.re,
-        dim / inputs.n0, out)
+    """|F_i| with F_i = D/n0 sum_j (r_i - r_j)/|r_i - r_j| w(|r_ij|) over every neighbour
+    (eq. 8)."""
+    position = inputs.position
+    everyone = np.ones(position.shape[0], dtype=np.bool_)
+    vector = np.empty_like(position)
+    specialise(vector_pair_sum, inputs.kernel.weight, coefficient=away_from_neighbour,
+               component=along_pair)(
+        position, position, inputs.neighbors.indptr, inputs.neighbors.indices, everyone,
+        everyone, inputs.re, 1.0, vector)
+    return position.shape[1] / inputs.n0 * np.sqrt((vector * vector).sum(axis=1))
 
 
 class VectorFSurface(FreeSurface):

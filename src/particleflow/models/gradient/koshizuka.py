@@ -6,49 +6,44 @@ import numpy as np
 from ...core.interfaces import Gradient
 from ...core.loops import squared_distance
 from ...core.specialise import specialise
+from ...core.templates import along_pair, vector_pair_sum
 
 
-@nb.njit(parallel=True)  # cached through core.specialise
-def koshizuka_gradient_loop(position, pressure, indptr, indices, target, carries, re, scale, w,
-                            out):
-    """<grad P>_i = D/n0 sum_j (P_j - Phat_i) r_ij / |r_ij|^2 w, Phat_i = min over i's neighbours."""
-    n, dim = position.shape
+@nb.njit(cache=True, parallel=True)
+def neighbourhood_minimum(position, pressure, indptr, indices, target, carries, re, out):
+    """out[i, 0] = P_i, out[i, 1] = min of P over i and its carrying neighbours within re."""
     re2 = re * re
-    for i in nb.prange(n):
-        for d in range(dim):
-            out[i, d] = 0.0
-        if not target[i]:
-            continue
+    for i in nb.prange(position.shape[0]):
         lowest = pressure[i]
-        for k in range(indptr[i], indptr[i + 1]):
-            j = indices[k]
-            if not carries[j]:
-                continue
-            r2 = squared_distance(position, i, j)
-            if r2 < re2 and pressure[j] < lowest:
-                lowest = pressure[j]
-        for k in range(indptr[i], indptr[i + 1]):
-            j = indices[k]
-            if not carries[j]:
-                continue
-            r2 = squared_distance(position, i, j)
-            if r2 >= re2:
-                continue
-            c = (pressure[j] - lowest) / r2 * w(np.sqrt(r2), re)
-            for d in range(dim):
-                out[i, d] += c * (position[j, d] - position[i, d])
-        for d in range(dim):
-            out[i, d] *= scale
+        if target[i]:
+            for k in range(indptr[i], indptr[i + 1]):
+                j = indices[k]
+                if carries[j] and pressure[j] < lowest and \
+                        squared_distance(position, i, j) < re2:
+                    lowest = pressure[j]
+        out[i, 0] = pressure[i]
+        out[i, 1] = lowest
     return out
 
 
+@nb.njit(cache=True, inline="always")
+def above_minimum_coefficient(pressures, i, j, r2, weight):
+    """(P_j - Phat_i) w / |r_ij|^2, Phat_i in column 1 of ``pressures``."""
+    return (pressures[j, 0] - pressures[i, 1]) / r2 * weight
+
+
 class KoshizukaGradient(Gradient):
+    """<grad P>_i = D/n0 sum_j (P_j - Phat_i) r_ij / |r_ij|^2 w, Phat_i = min over i's
+    neighbourhood."""
+
     name = "koshizuka"
     reference = "Koshizuka & Oka, Nucl. Sci. Eng. 123 (1996) 421-434"
 
     def apply(self, position, field, neighbors, target, carries, re, n0, kernel):
+        pressures = neighbourhood_minimum(position, field, neighbors.indptr, neighbors.indices,
+                                          target, carries, re, np.empty((field.size, 2)))
         out = np.empty_like(position)
-        dim = position.shape[1]
-        return specialise(koshizuka_gradient_loop, kernel.weight)(
-            position, field, neighbors.indptr, neighbors.indices, target, carries, re, dim / n0,
-            out)
+        return specialise(vector_pair_sum, kernel.weight,
+                          coefficient=above_minimum_coefficient, component=along_pair)(
+            position, pressures, neighbors.indptr, neighbors.indices, target, carries, re,
+            position.shape[1] / n0, out)

@@ -6,32 +6,13 @@ import numpy as np
 from ...core.interfaces import Gradient
 from ...core.loops import squared_distance
 from ...core.specialise import specialise
+from ...core.templates import along_pair, vector_pair_sum
 
 
-@nb.njit(parallel=True)  # cached through core.specialise
-def momentum_conserving_loop(position, pressure, indptr, indices, target, carries, re, scale, w,
-                             out):
-    """<grad P>_i = D/n0 sum_j (P_j + P_i) r_ij / |r_ij|^2 w(|r_ij|)  (eq. 4)."""
-    n, dim = position.shape
-    re2 = re * re
-    for i in nb.prange(n):
-        for d in range(dim):
-            out[i, d] = 0.0
-        if not target[i]:
-            continue
-        for k in range(indptr[i], indptr[i + 1]):
-            j = indices[k]
-            if not carries[j]:
-                continue
-            r2 = squared_distance(position, i, j)
-            if r2 >= re2:
-                continue
-            c = (pressure[j] + pressure[i]) / r2 * w(np.sqrt(r2), re)
-            for d in range(dim):
-                out[i, d] += c * (position[j, d] - position[i, d])
-        for d in range(dim):
-            out[i, d] *= scale
-    return out
+@nb.njit(cache=True, inline="always")
+def pair_sum_coefficient(pressure, i, j, r2, weight):
+    """(P_j + P_i) w / |r_ij|^2: eq. 4's coefficient of r_ij."""
+    return (pressure[j] + pressure[i]) / r2 * weight
 
 
 @nb.njit(parallel=True)  # cached through core.specialise
@@ -103,8 +84,9 @@ class MomentumConservingGradient(Gradient):
         return sp.csr_matrix((data, (rows, cols)), shape=(n * dim, n))
 
     def apply(self, position, field, neighbors, target, carries, re, n0, kernel):
+        """<grad P>_i = D/n0 sum_j (P_j + P_i) r_ij / |r_ij|^2 w(|r_ij|)  (eq. 4)."""
         out = np.empty_like(position)
-        dim = position.shape[1]
-        return specialise(momentum_conserving_loop, self.pair_weight(kernel))(
-            position, field, neighbors.indptr, neighbors.indices, target, carries, re, dim / n0,
-            out)
+        return specialise(vector_pair_sum, self.pair_weight(kernel),
+                          coefficient=pair_sum_coefficient, component=along_pair)(
+            position, field, neighbors.indptr, neighbors.indices, target, carries, re,
+            position.shape[1] / n0, out)

@@ -28,33 +28,9 @@ from ...core.interfaces import Projection
 from ...core.params import Param
 from ...core.loops import squared_distance
 from ...core.specialise import specialise
+from ...core.templates import scalar_pair_sum
+from ..divergence.mps import divergence_term
 from .laplacian import LaplacianProjection
-
-
-@nb.njit(parallel=True)  # cached through core.specialise
-def pair_divergence_loop(position, velocity, indptr, indices, target, carries, re, scale, w,
-                         out):
-    """(D u)_j = scale sum_k (u_k - u_j) . r_jk w(r_jk) / r_jk^2 over carrying neighbours k."""
-    n, dim = position.shape
-    re2 = re * re
-    for j in nb.prange(n):
-        out[j] = 0.0
-        if not target[j]:
-            continue
-        total = 0.0
-        for m in range(indptr[j], indptr[j + 1]):
-            k = indices[m]
-            if not carries[k]:
-                continue
-            r2 = squared_distance(position, j, k)
-            if r2 >= re2:
-                continue
-            dot = 0.0
-            for d in range(dim):
-                dot += (velocity[k, d] - velocity[j, d]) * (position[k, d] - position[j, d])
-            total += dot / r2 * w(np.sqrt(r2), re)
-        out[j] = scale * total
-    return out
 
 
 @nb.njit(parallel=True)  # cached through core.specialise
@@ -269,7 +245,8 @@ class ExactProjection(Projection):
     def divergence(self, sim, velocity, target):
         s = sim.settings
         out = np.empty(sim.state.count)
-        return specialise(pair_divergence_loop, self._pair_weight(sim))(
+        # the MPS divergence term, weighed by the gradient's pair weight, over carriers only
+        return specialise(scalar_pair_sum, self._pair_weight(sim), term=divergence_term)(
             sim.state.position, velocity, sim.neighbors.indptr, sim.neighbors.indices, target,
             sim.carries, s.radii["gradient"], sim.state.position.shape[1]
             / sim.n0["pressure_gradient"], out)

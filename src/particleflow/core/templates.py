@@ -1,0 +1,187 @@
+"""Neighbour-loop templates: an operator writes only its pair body, a template loops.
+
+"What is computed" is a small compiled function of one pair (i, j); "how it is looped" is one
+of the templates below, shared by every operator of that shape. A model binds its kernel's
+weight and its pair body to a template with :func:`particleflow.core.specialise.specialise`::
+
+    @nb.njit(cache=True, inline="always")
+    def pressure_pair(field, i, j, r2, weight):       # eq. 4's coefficient of r_ij
+        return (field[j] + field[i]) / r2 * weight
+
+    loop = specialise(vector_pair_sum, kernel.weight, coefficient=pressure_pair,
+                      component=along_pair)
+    loop(position, pressure, indptr, indices, target, carries, re, dim / n0, out)
+
+Rules for a pair body (a plugin's too):
+
+- a module-level function compiled with ``nb.njit(cache=True, inline="always")``, importable by
+  its module and name (the specialised loop is written out as source that imports it, which is
+  what lets numba cache it across processes; a lambda or a closure falls back to a loop compiled
+  anew in every process);
+- its arguments are the ones the template passes (below), arrays indexed by particle, and it
+  returns one float; it allocates nothing and calls no Python;
+- ``weight`` is ``w(r_ij, re)`` of the bound kernel; only pairs within ``re`` whose j is in
+  ``include`` reach the body, and only rows in ``target`` are computed (others are 0).
+
+The templates:
+
+- :func:`vector_pair_sum`: out[i, c] = scale sum_j coefficient(field, i, j, r2, w)
+  x component(position, field, i, j, c), for c < out.shape[1] (gradients, the surface vector,
+  the Laplacian of several channels);
+- :func:`scalar_pair_sum`: out[i] = scale sum_j term(position, field, i, j, r2, w) (number
+  density, divergence);
+- :func:`matrix_rows`: the CSR rows of a symmetric pair operator A_ij = -coef entry(r2, w),
+  A_ii = -sum of the row's off-diagonal terms (the PPE of a Laplacian).
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+from .loops import squared_distance
+
+
+@nb.njit(cache=True, inline="always")
+def along_pair(position, field, i, j, c):
+    """Component c of r_j - r_i: the direction of a pair force."""
+    return position[j, c] - position[i, c]
+
+
+@nb.njit(cache=True, inline="always")
+def field_difference(position, field, i, j, c):
+    """field[j, c] - field[i, c]: a Laplacian's channel difference."""
+    return field[j, c] - field[i, c]
+
+
+@nb.njit(cache=True, inline="always")
+def the_weight(field, i, j, r2, weight):
+    """The kernel weight itself (a Laplacian's coefficient)."""
+    return weight
+
+
+@nb.njit(cache=True, inline="always")
+def weight_term(position, field, i, j, r2, weight):
+    """The weight itself: summed, the number density."""
+    return weight
+
+
+@nb.njit(parallel=True)  # cached through core.specialise
+def vector_pair_sum(position, field, indptr, indices, target, include, re, scale, w,
+                    coefficient, component, out):
+    """out[i, c] = scale sum_j coefficient(...) component(..., c) over j in include, r < re."""
+    n = position.shape[0]
+    channels = out.shape[1]
+    re2 = re * re
+    for i in nb.prange(n):
+        for c in range(channels):
+            out[i, c] = 0.0
+        if not target[i]:
+            continue
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            if not include[j]:
+                continue
+            r2 = squared_distance(position, i, j)
+            if r2 >= re2:
+                continue
+            a = coefficient(field, i, j, r2, w(np.sqrt(r2), re))
+            for c in range(channels):
+                out[i, c] += a * component(position, field, i, j, c)
+        for c in range(channels):
+            out[i, c] *= scale
+    return out
+
+
+@nb.njit(parallel=True)  # cached through core.specialise
+def scalar_pair_sum(position, field, indptr, indices, target, include, re, scale, w, term,
+                    out):
+    """out[i] = scale sum_j term(position, field, i, j, r2, w(r)) over j in include, r < re."""
+    n = position.shape[0]
+    re2 = re * re
+    for i in nb.prange(n):
+        out[i] = 0.0
+        if not target[i]:
+            continue
+        total = 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            if not include[j]:
+                continue
+            r2 = squared_distance(position, i, j)
+            if r2 < re2:
+                total += term(position, field, i, j, r2, w(np.sqrt(r2), re))
+        out[i] = scale * total
+    return out
+
+
+@nb.njit(parallel=True)  # cached through core.specialise
+def matrix_rows(position, indptr, indices, rows, unknown, dirichlet, re, coef, identity, w,
+                entry):
+    """CSR of A over the particles ``rows`` (ascending; ``unknown[i]`` is particle i's row or
+    -1 for particles outside the system), A_ij = -coef entry(r2, w) for free neighbours j,
+    A_ii = coef sum_j entry(r2, w) over every neighbour in the system; a Dirichlet neighbour
+    (value 0) adds to the diagonal only. A Dirichlet row is ``identity`` on the diagonal and
+    nothing else, so the system keeps its size and order and stays symmetric. Returns
+    ``(indptr, columns, data, anchored)``; ``anchored[r]``: row r is Dirichlet or couples to a
+    Dirichlet particle."""
+    re2 = re * re
+    nrows = rows.size
+    size = np.zeros(nrows + 1, dtype=np.int64)
+    for r in nb.prange(nrows):
+        i = rows[r]
+        count = 1
+        if not dirichlet[i]:
+            for k in range(indptr[i], indptr[i + 1]):
+                j = indices[k]
+                if unknown[j] < 0 or dirichlet[j]:
+                    continue
+                r2 = squared_distance(position, i, j)
+                if r2 < re2:
+                    count += 1
+        size[r + 1] = count
+    for r in range(nrows):
+        size[r + 1] += size[r]
+    cols = np.empty(size[nrows], dtype=np.int64)
+    data = np.empty(size[nrows])
+    anchored = np.zeros(nrows, dtype=np.bool_)
+    for r in nb.prange(nrows):
+        i = rows[r]
+        slot = size[r]
+        if dirichlet[i]:
+            cols[slot] = r
+            data[slot] = identity
+            anchored[r] = True
+            continue
+        diagonal_slot = -1
+        diagonal = 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            if unknown[j] < 0:
+                continue
+            r2 = squared_distance(position, i, j)
+            if r2 >= re2:
+                continue
+            a = coef * entry(r2, w(np.sqrt(r2), re))
+            diagonal += a
+            if dirichlet[j]:
+                if a > 0.0:
+                    anchored[r] = True
+                continue
+            if diagonal_slot < 0 and j > i:
+                diagonal_slot = slot
+                slot += 1
+            cols[slot] = unknown[j]
+            data[slot] = -a
+            slot += 1
+        if diagonal_slot < 0:
+            diagonal_slot = slot
+        cols[diagonal_slot] = r
+        data[diagonal_slot] = diagonal
+    return size, cols, data, anchored
+
+
+@nb.njit(cache=True, inline="always")
+def weight_entry(r2, weight):
+    """The kernel weight as a matrix entry (the Laplacian of eq. 5)."""
+    return weight
