@@ -24,7 +24,7 @@ def test_run_writes_a_run_folder_and_shows_progress(tmp_path):
     assert "ms/step" in done.stderr and "PPE" in done.stderr and "left" in done.stderr
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["components"]["source"] == {"type": "pnd", "relaxation": 1.0}
-    assert manifest["overrides"] == ["time.end=0.02", "components.source.type=pnd"]
+    assert manifest["overrides"] == {"time.end": 0.02, "components.source.type": "pnd"}
     assert manifest["steps"] == 40
     again = particleflow("run", str(case), "--out", str(out))
     assert again.returncode == 2 and "--overwrite" in again.stderr

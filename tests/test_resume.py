@@ -3,6 +3,7 @@ the probe series of the uninterrupted run to the last bit."""
 
 from __future__ import annotations
 
+import json
 import signal
 import subprocess
 import sys
@@ -68,7 +69,8 @@ def test_a_signal_writes_a_checkpoint_and_the_resumed_run_is_identical(tmp_path,
     lines = (folder / "probes.csv").read_text().splitlines()
     assert int(lines[-1].split(",")[0]) == stopped  # flushed up to the checkpoint's step
     resume_run(folder, progress=False)
-    assert (folder / "probes.csv").read_text() == (uninterrupted / "probes.csv").read_text()
+    assert (folder / "probes.csv").read_bytes() == (uninterrupted / "probes.csv").read_bytes()
+    assert (folder / "steps.csv").read_bytes().count(b"\r") == 0
     snapshots = sorted(p.name for p in (folder / "snapshots").glob("*.vtu"))
     assert snapshots == sorted(p.name for p in (uninterrupted / "snapshots").glob("*.vtu"))
     assert ((folder / "snapshots.pvd").read_text()
@@ -90,7 +92,7 @@ def test_after_sigkill_every_file_is_whole_and_resume_repeats_the_run(tmp_path, 
     width = text.splitlines()[0].count(",")
     assert all(line.count(",") == width for line in text.splitlines())
     resume_run(folder, progress=False)
-    assert (folder / "probes.csv").read_text() == (uninterrupted / "probes.csv").read_text()
+    assert (folder / "probes.csv").read_bytes() == (uninterrupted / "probes.csv").read_bytes()
 
 
 def test_checkpoint_holds_the_state_and_loads_without_pickle(uninterrupted):
@@ -99,3 +101,28 @@ def test_checkpoint_holds_the_state_and_loads_without_pickle(uninterrupted):
     assert arrays["state.position"].dtype == np.float64
     assert "component.linear_solver.indptr" in arrays and "neighbors.indices" in arrays
     assert len(checkpoints(uninterrupted)) == 2  # the newest two are kept
+
+
+def test_a_component_swap_resumes_and_every_resume_keeps_what_the_last_one_set(tmp_path):
+    # overrides travel as {path: value}: a swapped component (a table) read back as a string
+    # before, so an interrupted swap case failed on every rerun; and a resume's own time.end
+    # was not recorded, so a second resume went back to the first end time
+    from cases import TINY_DAM_BREAK
+    from particleflow.study.spec import case_with_overrides
+
+    swap = {"components.source": {"type": "divergence"}, "time.end": 0.02,
+            "output.plots": False, "output.checkpoint_every": 0.01}
+    whole = case_with_overrides(TINY_DAM_BREAK, "<tiny>", {**swap, "time.end": 0.04})
+    run_case(whole, tmp_path / "whole", progress=False)
+    folder = tmp_path / "run"
+    run_case(case_with_overrides(TINY_DAM_BREAK, "<tiny>", swap), folder, progress=False)
+    manifest = json.loads((folder / "manifest.json").read_text())
+    assert manifest["overrides"]["components.source"] == {"type": "divergence"}
+    resume_run(folder, progress=False, overrides=["time.end=0.04"])
+    resume_run(folder, progress=False)  # nothing new: goes nowhere, ends where the last did
+    manifest = json.loads((folder / "manifest.json").read_text())
+    assert manifest["overrides"]["time.end"] == 0.04 and manifest["steps"] == 80
+    assert manifest["case"]["time"]["end"] == 0.04
+    assert [r["overrides"] for r in manifest["resumed"]] == [{"time.end": 0.04}, {}]
+    assert manifest["components"]["source"]["type"] == "divergence"
+    assert (folder / "probes.csv").read_bytes() == (tmp_path / "whole" / "probes.csv").read_bytes()

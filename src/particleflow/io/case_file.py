@@ -146,7 +146,8 @@ class Case:
     values: dict[str, Any]
     text: str = ""
     source: str = ""
-    overrides: list[str] = field(default_factory=list)
+    #: what was set on top of the file, {dotted path: value}, in the order applied
+    overrides: dict[str, Any] = field(default_factory=dict)
     components: dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -209,7 +210,21 @@ def parse_overrides(overrides: list[str]) -> list[tuple[str, Any]]:
     return out
 
 
-def load_case(path: str | Path, overrides: list[str] = (), registry: Registry | None = None) -> Case:
+def override_mapping(overrides) -> dict[str, Any]:
+    """Overrides as the one form used past the command line: {dotted path: value}, in the
+    order applied. Takes such a mapping, or ``path=value`` strings as the command line gives
+    them (values read as TOML; a repeated path takes the last value, at the last place); a
+    manifest written before the mapping existed holds such strings."""
+    if isinstance(overrides, dict):
+        return dict(overrides)
+    out: dict[str, Any] = {}
+    for path, value in parse_overrides(list(overrides)):
+        out.pop(path, None)
+        out[path] = value
+    return out
+
+
+def load_case(path: str | Path, overrides=(), registry: Registry | None = None) -> Case:
     """Read, override and validate a case file."""
     path = Path(path)
     try:
@@ -219,16 +234,18 @@ def load_case(path: str | Path, overrides: list[str] = (), registry: Registry | 
     return case_from_text(text, overrides, registry, source=str(path))
 
 
-def case_from_text(text: str, overrides: list[str] = (), registry: Registry | None = None,
+def case_from_text(text: str, overrides=(), registry: Registry | None = None,
                    source: str = "<text>") -> Case:
+    """Parse, override and validate; ``overrides`` as :func:`override_mapping` takes them."""
     try:
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise CaseError("", f"{source} is not valid TOML: {error}") from None
-    for dotted, value in parse_overrides(list(overrides)):
-        set_dotted(raw, dotted, value)
+    mapping = override_mapping(overrides)
+    for dotted, value in mapping.items():
+        set_dotted(raw, dotted, copy.deepcopy(value))
     case = validate(raw, registry)
-    case.text, case.source, case.overrides = text, source, list(overrides)
+    case.text, case.source, case.overrides = text, source, mapping
     return case
 
 

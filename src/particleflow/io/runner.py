@@ -79,7 +79,8 @@ class _Table:
         self.path = path
         self.file = open(path, "a" if append else "w", newline="")
         self.pending = io.StringIO()
-        self.writer = csv.writer(self.pending)
+        # one line ending for every row, whether written now or kept by a resume
+        self.writer = csv.writer(self.pending, lineterminator="\n")
         if not append:
             self.writer.writerow(header)
             self.flush()
@@ -102,15 +103,19 @@ class _Table:
 
 def _keep_rows_up_to(path: Path, step: int) -> None:
     """Cut a step-indexed CSV back to the rows of steps <= ``step`` (for a resume); a last
-    line cut short by a kill is dropped with the rest."""
-    lines = path.read_text().splitlines(keepends=True) if path.exists() else []
+    line cut short by a kill is dropped with the rest. Lines are kept byte for byte (read
+    without newline translation) and split by the csv module, as they were written."""
+    if not path.exists():
+        return
+    with open(path, newline="", encoding="utf-8") as handle:
+        lines = handle.read().splitlines(keepends=True)
     if not lines:
         return
-    width = lines[0].count(",")
+    width = len(next(csv.reader([lines[0]])))
     kept = [lines[0]]
     for line in lines[1:]:
-        fields = line.rstrip("\r\n").split(",")
-        if not line.endswith("\n") or len(fields) != width + 1:
+        fields = next(csv.reader([line]), [])
+        if not line.endswith("\n") or len(fields) != width:
             break
         try:
             if int(fields[0]) > step:
@@ -118,7 +123,7 @@ def _keep_rows_up_to(path: Path, step: int) -> None:
         except ValueError:
             break
         kept.append(line)
-    write_atomic(path, "".join(kept))
+    write_atomic(path, "".join(kept).encode("utf-8"))
 
 
 class _Signals:
@@ -148,30 +153,35 @@ RESUME_OVERRIDABLE = ("health.", "output.", "time.end")
 
 
 def resume_run(folder: str | Path, progress: bool = True, stream=None,
-               overrides: list[str] = ()) -> RunResult:
+               overrides=()) -> RunResult:
     """Go on with the run in ``folder`` from its newest readable checkpoint to its end time.
 
-    ``overrides`` may change the health options, the output and the end time (e.g. go on past
-    a CFL stop with ``health.on_cfl=warn``); anything else would not be the same run."""
+    ``overrides`` (``path=value`` strings or a mapping) may change the health options, the
+    output and the end time (e.g. go on past a CFL stop with ``health.on_cfl=warn``); anything
+    else would not be the same run. They are added to the run's own overrides, so a later
+    resume keeps them, and the manifest records what ran."""
     from ..core.errors import CaseError
-    from .case_file import case_from_text
+    from .case_file import case_from_text, override_mapping
 
     folder = Path(folder)
     try:
         manifest = json.loads((folder / "manifest.json").read_text())
-    except (OSError, ValueError):
+        text, previous = manifest["case_text"], manifest.get("overrides", {})
+    except (OSError, ValueError, KeyError, TypeError):
         raise CaseError("--resume", f"{folder} holds no readable run (manifest.json)") from None
-    for item in overrides:
-        if not item.strip().startswith(RESUME_OVERRIDABLE):
-            raise CaseError(item.split("=", 1)[0], "a resumed run may only change "
-                                                   + ", ".join(RESUME_OVERRIDABLE))
-    case = case_from_text(manifest["case_text"], manifest.get("overrides", []) + list(overrides),
+    added = override_mapping(overrides)
+    for path in added:
+        if not path.startswith(RESUME_OVERRIDABLE):
+            raise CaseError(path, "a resumed run may only change "
+                                  + ", ".join(RESUME_OVERRIDABLE))
+    case = case_from_text(text, {**override_mapping(previous), **added},
                           source=manifest.get("case_source", "<manifest>"))
-    return run_case(case, folder, progress=progress, stream=stream, resume=True)
+    return run_case(case, folder, progress=progress, stream=stream, resume=True,
+                    resume_overrides=added)
 
 
 def run_case(case: Case, out: str | Path, progress: bool = True, overwrite: bool = False,
-             stream=None, resume: bool = False) -> RunResult:
+             stream=None, resume: bool = False, resume_overrides=None) -> RunResult:
     """Run ``case`` into the folder ``out``; with ``resume``, go on from its last checkpoint.
 
     Checkpoints every ``output.checkpoint_every`` s of simulated time and every
@@ -197,7 +207,10 @@ def run_case(case: Case, out: str | Path, progress: bool = True, overwrite: bool
         restore_checkpoint(sim, arrays)
         manifest = json.loads((folder / "manifest.json").read_text())
         manifest.setdefault("resumed", []).append(
-            {"from_step": int(sim.state.step), "checkpoint": path.name})
+            {"from_step": int(sim.state.step), "checkpoint": path.name,
+             "overrides": dict(resume_overrides or {})})
+        # what runs from here on: the case with every override given so far
+        manifest["overrides"], manifest["case"] = case.overrides, case.values
         for table in ("probes.csv", "steps.csv"):
             _keep_rows_up_to(folder / table, sim.state.step)
     else:

@@ -280,5 +280,5 @@ def case_with_overrides(base_text: str, base_source: str, overrides: dict,
         set_dotted(raw, path, copy.deepcopy(value))
     case = validate(raw)
     case.text, case.source = base_text, base_source
-    case.overrides = [f"{p}={json.dumps(v)}" for p, v in overrides.items()]
+    case.overrides = dict(overrides)
     return case
