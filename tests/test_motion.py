@@ -52,3 +52,11 @@ def test_roll_keeps_the_tank_rigid_and_turns_it_by_theta():
     rate = 0.1 * 5.0 * np.sin(5.0 * sim.state.time)
     assert np.allclose(speed, abs(rate) * np.linalg.norm(arm1, axis=1), rtol=1e-12)
     assert theta > 1e-4 and sim.motion.to_tank_frame(sim.state.time, moved) == pytest.approx(start)
+
+
+def test_a_direction_of_the_wrong_length_is_refused():
+    from particleflow.core.errors import CaseError
+
+    for direction in ("[1.0, 0.0, 1.0]", "[1.0]"):
+        with pytest.raises(CaseError, match="motion.direction"):
+            case_from_text(COARSE_TANK, ["motion.type=harmonic", f"motion.direction={direction}"])

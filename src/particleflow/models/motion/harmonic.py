@@ -18,7 +18,10 @@ class HarmonicMotion(Motion):
     params = {
         "amplitude": Param(0.02, "A", low=0.0, unit="m"),
         "omega": Param(5.39, "angular frequency", low=0.0, low_open=True, unit="rad/s"),
-        "direction": Param([1.0, 0.0], "unit vector of the motion", kind=list),
+        # two components: cases are 2-D (a longer vector was normalised over all its components
+        # and then cut to two, silently shrinking the amplitude)
+        "direction": Param([1.0, 0.0], "vector along the motion (normalised)", kind=list,
+                           length=2),
     }
 
     def setup(self):
