@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from particleflow.core.state import FLUID
-from particleflow.io.case_file import case_from_text, load_case
+from particleflow.io.case_file import build_simulation, case_from_text, load_case
 from particleflow.io.runner import read_probes, run_case
 
 from cases import EXAMPLES, TINY_DAM_BREAK
@@ -111,3 +111,11 @@ def test_two_runs_of_one_case_are_identical_to_the_last_bit(tmp_path):
         series.append(read_probes(run_case(case, tmp_path / str(k), progress=False).folder))
     for name in series[0]:
         assert np.array_equal(series[0][name], series[1][name], equal_nan=True), name
+
+
+def test_two_simulations_of_one_case_share_no_component():
+    case = case_from_text(TINY_DAM_BREAK)
+    first, second = build_simulation(case), build_simulation(case)
+    for family in first.components:
+        assert first.components[family] is not second.components[family], family
+        assert first.components[family].describe() == second.components[family].describe()

@@ -405,8 +405,20 @@ def _probes(raw: Any, values: dict) -> list[dict]:
     return out
 
 
-def build_simulation(case: Case):
-    """The simulation a validated case describes."""
+def fresh_components(case: Case, registry: Registry | None = None) -> dict:
+    """New instances of the case's components, built from its validated values: a simulation
+    must not share a component (the AMG solver's hierarchy, a cached matrix) with another built
+    from the same case."""
+    registry = registry or default_registry()
+    v = case.values
+    components = {family: registry.create(family, dict(table), f"components.{family}")
+                  for family, table in v["components"].items()}
+    components["motion"] = registry.create("motion", dict(v["motion"]), "motion")
+    return components
+
+
+def build_simulation(case: Case, registry: Registry | None = None):
+    """The simulation a validated case describes, with components of its own."""
     from ..cases.layout import layout
     from ..cases.probes import (CentroidProbe, ElevationProbe, ExtentProbe, PressureProbe,
                                 RunUpProbe)
@@ -417,7 +429,7 @@ def build_simulation(case: Case):
     v = case.values
     spacing = v["case"]["spacing"]
     radii = {use: ratio * spacing for use, ratio in v["influence_radius"].items()}
-    components = case.components
+    components = fresh_components(case, registry)
     wall_layers, dummy_layers = components["boundary"].layers(spacing, radii)
     position, kind = layout(v["geometry"], spacing, wall_layers, dummy_layers)
     state = ParticleState(position, np.zeros_like(position), kind)
