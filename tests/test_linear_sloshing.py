@@ -1,0 +1,67 @@
+"""Forced sloshing well below resonance against linear potential flow (docs/theory.md)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from particleflow.analysis.linear_sloshing import dynamic_pressure, surface_elevation
+from particleflow.analysis.sloshing_frequency import linear_frequency
+from particleflow.io.case_file import build_simulation, load_case
+from particleflow.solver.simulation import single_threaded_blas
+
+from cases import EXAMPLES
+
+L, D, A, RHO, G = 0.8, 0.24, 0.02, 1000.0, 9.81
+
+
+def test_the_linear_solution_starts_flat_keeps_volume_and_meets_its_surface_condition():
+    x = np.linspace(0.0, L, 401)
+    omega = 0.5 * linear_frequency(L, D)
+    # flat at t = 0, to the truncation of the modal series (200 odd modes)
+    assert np.allclose([surface_elevation(xi, 0.0, L, D, A, omega)[0] for xi in x], 0.0,
+                       atol=5e-4 * A)
+    for t in (0.13, 0.37, 1.2):
+        eta = np.array([surface_elevation(xi, t, L, D, A, omega)[0] for xi in x])
+        assert abs(np.trapezoid(eta, x)) < 1e-4 * np.abs(eta).max() * L  # no volume made
+        # at the still surface the dynamic pressure is rho g eta (the linearised p = 0 at eta)
+        p = np.array([dynamic_pressure(xi, D, t, L, D, A, omega)[0] for xi in x[::40]])
+        assert np.allclose(p, RHO * G * eta[::40], rtol=1e-9, atol=1e-9 * np.abs(p).max())
+
+
+def test_the_linear_response_grows_towards_resonance():
+    omega_1 = linear_frequency(L, D)
+    t = np.linspace(0.0, 3.0, 3001)
+    peaks = [np.abs(surface_elevation(L, t, L, D, A, r * omega_1)).max() for r in (0.3, 0.5, 0.8)]
+    assert peaks[0] < peaks[1] < peaks[2]
+
+
+def _run(amplitude, spacing=0.02, dt=1e-3):
+    omega = 0.5 * linear_frequency(L, D)
+    case = load_case(EXAMPLES / "sloshing_coarse.toml", [
+        f"case.spacing={spacing}", "geometry.tank.height=0.48", f"geometry.tank.fill_depth={D}",
+        f"time.dt={dt}", "time.end=1.5", f"motion.omega={omega}", f"motion.amplitude={amplitude}",
+        "output.progress_every=0", "components.projection.type=exact"])
+    sim = build_simulation(case)
+    rows = []
+    with single_threaded_blas():
+        while not sim.finished:
+            sim.step()
+            rows.append([sim.state.time] + list(sim.probe_values))
+    rows = np.array(rows)
+    return rows[:, 0], {p.name: rows[:, k + 1] for k, p in enumerate(sim.probes)}, omega
+
+
+def test_forced_sloshing_below_resonance_follows_linear_theory_at_20_mm():
+    # the response is the forced run less the still one (the discretisation's own hydrostatic
+    # offset and start-up cancel); at 20 mm (12 rows of water) single steps are noisy, so the
+    # pressure is compared as 10 ms means. Measured: P1 error 0.30 of the theory's largest
+    # value with the exact projection (0.72 with the paper's PPE), elevation 0.40
+    t, forced, omega = _run(A)
+    _, still, _ = _run(0.0)
+    theory = dynamic_pressure(L, 0.0525, t, L, D, A, omega)
+    response = np.convolve(forced["P1"] - still["P1"], np.ones(10) / 10, mode="same")
+    assert np.abs(response - theory)[5:-5].max() < 0.4 * np.abs(theory).max()
+    eta = surface_elevation(L - 0.01, t, L, D, A, omega)
+    gauge = forced["right_surface"] - still["right_surface"]
+    assert np.abs(gauge - eta).max() < 0.5 * np.abs(eta).max()
