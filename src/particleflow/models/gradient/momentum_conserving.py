@@ -16,29 +16,32 @@ def pair_sum_coefficient(pressure, i, j, r2, weight):
 
 
 @nb.njit(parallel=True)  # cached through core.specialise
-def momentum_conserving_pairs_loop(position, indptr, indices, target, carries, re, scale, w,
-                                   row_start):
-    """Eq. 4 as a matrix: COO triplets of <grad P>_(i, d) = sum_j G_(i d, j) P_j.
-
-    Off the diagonal G_(i d, j) = scale w r_ij,d / r^2; the diagonal G_(i d, i) is the sum of
-    those (the P_i of the pair sum (P_j + P_i)). ``row_start[i]`` is where target i's entries
-    begin (dim x (its carrying neighbours + 1) of them)."""
+def gradient_rows_loop(position, indptr, indices, target, carries, re, scale, w):
+    """Eq. 4's matrix G by rows: for target particle i, entries (column, vector) start at
+    ``start[i]``: first (i, sum_j g_ij), then (j, g_ij) for every carrying neighbour within re,
+    g_ij = scale w(r_ij) r_ij / r_ij^2 (the coefficient of P_j in <grad P>_i)."""
     n, dim = position.shape
     re2 = re * re
-    total = row_start[n]
-    rows = np.empty(total, dtype=np.int64)
-    cols = np.empty(total, dtype=np.int64)
-    data = np.zeros(total)
+    count = np.zeros(n + 1, dtype=np.int64)
     for i in nb.prange(n):
-        slot = row_start[i]
-        end = row_start[i + 1]
-        if slot == end:
+        if not target[i]:
             continue
+        c = 1
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            if carries[j] and squared_distance(position, i, j) < re2:
+                c += 1
+        count[i + 1] = c
+    start = np.cumsum(count)
+    column = np.empty(start[n], dtype=np.int64)
+    vector = np.zeros((start[n], dim))
+    for i in nb.prange(n):
+        slot = start[i]
+        if slot == start[i + 1]:
+            continue
+        column[slot] = i
         diagonal = slot
-        for d in range(dim):
-            rows[diagonal + d] = i * dim + d
-            cols[diagonal + d] = i
-        slot += dim
+        slot += 1
         for k in range(indptr[i], indptr[i + 1]):
             j = indices[k]
             if not carries[j]:
@@ -47,17 +50,14 @@ def momentum_conserving_pairs_loop(position, indptr, indices, target, carries, r
             if r2 >= re2:
                 continue
             c = scale / r2 * w(np.sqrt(r2), re)
+            column[slot] = j
             for d in range(dim):
                 value = c * (position[j, d] - position[i, d])
-                rows[slot] = i * dim + d
-                cols[slot] = j
-                data[slot] = value
-                data[diagonal + d] += value
-                slot += 1
-        for filler in range(slot, end):  # neighbours beyond re: empty entries
-            rows[filler] = i * dim
-            cols[filler] = i
-    return rows, cols, data
+                vector[slot, d] = value
+                vector[diagonal, d] += value
+            slot += 1
+    return start, column, vector
+
 
 
 class MomentumConservingGradient(Gradient):
@@ -70,18 +70,25 @@ class MomentumConservingGradient(Gradient):
         """The compiled w(r, re) of eq. 4: the simulation's kernel, as the paper writes it."""
         return kernel.weight
 
+    def matrix_rows(self, position, neighbors, target, carries, re, n0, kernel):
+        """Eq. 4 as a matrix, by rows: ``(start, column, vector)``, the entries of target i
+        from ``start[i]``, first its own (the P_i of the pair sum), then one per carrying
+        neighbour within re (see :func:`gradient_rows_loop`)."""
+        return specialise(gradient_rows_loop, self.pair_weight(kernel))(
+            position, neighbors.indptr, neighbors.indices, target, carries, re,
+            position.shape[1] / n0)
+
     def matrix(self, position, neighbors, target, carries, re, n0, kernel):
         """Eq. 4 as a sparse (N D, N) matrix: row i D + d is <d P/d x_d> at particle i."""
         import scipy.sparse as sp
 
+        start, column, vector = self.matrix_rows(position, neighbors, target, carries, re, n0,
+                                                 kernel)
         n, dim = position.shape
-        counts = np.zeros(n + 1, dtype=np.int64)
-        counts[1:] = np.where(target, dim * (np.diff(neighbors.indptr).astype(np.int64) + 1), 0)
-        row_start = np.cumsum(counts)
-        rows, cols, data = specialise(momentum_conserving_pairs_loop, self.pair_weight(kernel))(
-            position, neighbors.indptr, neighbors.indices, target, carries, re, dim / n0,
-            row_start)
-        return sp.csr_matrix((data, (rows, cols)), shape=(n * dim, n))
+        owner = np.repeat(np.arange(n), np.diff(start))
+        rows = (owner[:, None] * dim + np.arange(dim)).ravel()
+        return sp.csr_matrix((vector.ravel(), (rows, np.repeat(column, dim))),
+                             shape=(n * dim, n))
 
     def apply(self, position, field, neighbors, target, carries, re, n0, kernel):
         """<grad P>_i = D/n0 sum_j (P_j + P_i) r_ij / |r_ij|^2 w(|r_ij|)  (eq. 4)."""

@@ -26,55 +26,10 @@ import scipy.sparse as sp
 from ...core.errors import CaseError
 from ...core.interfaces import Projection
 from ...core.params import Param
-from ...core.loops import squared_distance
 from ...core.specialise import specialise
 from ...core.templates import scalar_pair_sum
 from ..divergence.mps import divergence_term
 from .laplacian import LaplacianProjection
-
-
-@nb.njit(parallel=True)  # cached through core.specialise
-def gradient_rows_loop(position, indptr, indices, fluid, carries, re, scale, w):
-    """Eq. 4's matrix G by rows: for fluid particle i, entries (column, vector) start at
-    ``start[i]``: first (i, sum_j g_ij), then (j, g_ij) for every carrying neighbour within re,
-    g_ij = scale w(r_ij) r_ij / r_ij^2 (the coefficient of P_j in <grad P>_i)."""
-    n, dim = position.shape
-    re2 = re * re
-    count = np.zeros(n + 1, dtype=np.int64)
-    for i in nb.prange(n):
-        if not fluid[i]:
-            continue
-        c = 1
-        for k in range(indptr[i], indptr[i + 1]):
-            j = indices[k]
-            if carries[j] and squared_distance(position, i, j) < re2:
-                c += 1
-        count[i + 1] = c
-    start = np.cumsum(count)
-    column = np.empty(start[n], dtype=np.int64)
-    vector = np.zeros((start[n], dim))
-    for i in nb.prange(n):
-        slot = start[i]
-        if slot == start[i + 1]:
-            continue
-        column[slot] = i
-        diagonal = slot
-        slot += 1
-        for k in range(indptr[i], indptr[i + 1]):
-            j = indices[k]
-            if not carries[j]:
-                continue
-            r2 = squared_distance(position, i, j)
-            if r2 >= re2:
-                continue
-            c = scale / r2 * w(np.sqrt(r2), re)
-            column[slot] = j
-            for d in range(dim):
-                value = c * (position[j, d] - position[i, d])
-                vector[slot, d] = value
-                vector[diagonal, d] += value
-            slot += 1
-    return start, column, vector
 
 
 @nb.njit(cache=True)
@@ -194,10 +149,10 @@ class ExactProjection(Projection):
     @staticmethod
     def _pair_weight(sim):
         pair_weight = getattr(sim.gradient, "pair_weight", None)
-        if pair_weight is None or not hasattr(sim.gradient, "matrix"):
+        if pair_weight is None or not hasattr(sim.gradient, "matrix_rows"):
             raise CaseError("components.projection.type",
                             f"'exact' needs a gradient of eq. 4's pair form (one with a pair "
-                            f"weight and a matrix), not {sim.gradient.name!r}")
+                            f"weight and matrix rows), not {sim.gradient.name!r}")
         return pair_weight(sim.kernel)
 
     def _gradient_rows(self, sim):
@@ -205,22 +160,19 @@ class ExactProjection(Projection):
         key = (sim.state.step, id(sim.neighbors))
         if self._gradient is not None and self._gradient[0] == key:
             return self._gradient[1]
+        self._pair_weight(sim)
         s = sim.settings
-        rows = specialise(gradient_rows_loop, self._pair_weight(sim))(
-            sim.state.position, sim.neighbors.indptr, sim.neighbors.indices, sim.fluid,
-            sim.carries, s.radii["gradient"],
-            sim.state.position.shape[1] / sim.n0["pressure_gradient"])
+        rows = sim.gradient.matrix_rows(sim.state.position, sim.neighbors, sim.fluid,
+                                        sim.carries, s.radii["gradient"],
+                                        sim.n0["pressure_gradient"], sim.kernel)
         self._gradient = (key, rows)
         return rows
 
     def gradient_matrix(self, sim) -> sp.csr_matrix:
-        """G as a sparse matrix: N D rows (particle i, axis d), one column per particle."""
-        start, column, vector = self._gradient_rows(sim)
-        n, dim = sim.state.position.shape
-        owner = np.repeat(np.arange(n), np.diff(start))
-        rows = (owner[:, None] * dim + np.arange(dim)).ravel()
-        return sp.csr_matrix((vector.ravel(), (rows, np.repeat(column, dim))),
-                             shape=(n * dim, n))
+        """G as the sparse (N D, N) matrix the correction applies to the fluid."""
+        s = sim.settings
+        return sim.gradient.matrix(sim.state.position, sim.neighbors, sim.fluid, sim.carries,
+                                   s.radii["gradient"], sim.n0["pressure_gradient"], sim.kernel)
 
     def matrix(self, sim, dirichlet):
         start, column, vector = self._gradient_rows(sim)
