@@ -5,13 +5,14 @@ from __future__ import annotations
 
 import copy
 import math
+import re
 import tomllib
 
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from particleflow.core.errors import CaseError
-from particleflow.io.case_file import Case, case_from_text, validate
+from particleflow.io.case_file import TOP_LEVEL, Case, case_from_text, validate
 
 from cases import EXAMPLES, TINY_DAM_BREAK
 
@@ -57,13 +58,29 @@ def mutated(draw):
     return raw
 
 
-def _accepts_or_refuses_clearly(load) -> None:
+def _accepts_or_refuses_clearly(load, keys=()) -> None:
+    """A Case, or a CaseError whose message says what is wrong and whose path names the field:
+    a dotted path starting at a section of the case file (or at one of ``keys``, the top-level
+    names the input itself used), or no path for an error of the whole file."""
     try:
         case = load()
     except CaseError as error:
-        assert str(error)  # a message that names the field
+        assert error.message.strip()
+        assert str(error) == (f"{error.path}: {error.message}" if error.path else error.message)
+        head = re.split(r"[.\[]", error.path, maxsplit=1)[0]
+        given = [str(k) for k in keys if str(k)]
+        assert (error.path == "" or head in TOP_LEVEL
+                or any(error.path.startswith(k) or head == k.split(".")[0] for k in given)), \
+            error.path
         return
     assert isinstance(case, Case)
+
+
+def _top_keys(text: str):
+    try:
+        return tomllib.loads(text).keys()
+    except tomllib.TOMLDecodeError:
+        return ()
 
 
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -87,17 +104,18 @@ def _accepts_or_refuses_clearly(load) -> None:
      'output': {'every': 0.05, 'progress_every': 0.0}},
 ).via('discovered failure')
 def test_mutated_case_tables_give_a_case_or_a_case_error(raw):
-    _accepts_or_refuses_clearly(lambda: validate(raw))
+    _accepts_or_refuses_clearly(lambda: validate(raw), raw.keys())
 
 
 @settings(max_examples=150, deadline=None)
 @given(cut=st.integers(0, len(TINY_DAM_BREAK)), garbage=st.text(max_size=20))
 def test_garbage_in_the_text_gives_a_case_or_a_case_error(cut, garbage):
     text = TINY_DAM_BREAK[:cut] + garbage + TINY_DAM_BREAK[cut:]
-    _accepts_or_refuses_clearly(lambda: case_from_text(text))
+    _accepts_or_refuses_clearly(lambda: case_from_text(text), _top_keys(text))
 
 
 @settings(max_examples=100, deadline=None)
 @given(path=st.text(max_size=20), value=st.text(max_size=12))
 def test_any_override_gives_a_case_or_a_case_error(path, value):
-    _accepts_or_refuses_clearly(lambda: case_from_text(TINY_DAM_BREAK, [f"{path}={value}"]))
+    _accepts_or_refuses_clearly(lambda: case_from_text(TINY_DAM_BREAK, [f"{path}={value}"]),
+                                [f"{path}={value}".split("=", 1)[0].strip(), f"{path}={value}"])
