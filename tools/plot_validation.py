@@ -105,10 +105,10 @@ def peaks(args) -> None:
     manifest, table = _manifest(args.run), read_probes(args.run)
     period = 2 * np.pi / args.omega
     probes = manifest["case"]["probes"]
-    columns = [p["name"] for p in probes if p["type"] in ("pressure", "elevation", "runup")]
+    shown = [p for p in probes if p["type"] in ("pressure", "elevation", "runup")]
+    columns = [p["name"] for p in shown]
     print("| period | " + " | ".join(
-        f"{n} max ({'kPa' if p['type'] == 'pressure' else 'm'})" for n, p in
-        zip(columns, [p for p in probes if p['type'] in ('pressure', 'elevation')])) + " |")
+        f"{p['name']} max ({'kPa' if p['type'] == 'pressure' else 'm'})" for p in shown) + " |")
     print("|---" * (len(columns) + 1) + "|")
     t = table["time"]
     for k in range(int(t[-1] // period)):
