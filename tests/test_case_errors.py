@@ -84,3 +84,13 @@ def test_the_command_line_reports_a_bad_case_without_a_traceback(tmp_path):
     assert "Traceback" not in done.stderr
     assert "probes.0.type" in done.stderr and "'extnt'" in done.stderr
     assert not (tmp_path / "run").exists()
+
+
+@pytest.mark.parametrize("name", ["a,b", "a\nb", "P-1", "time", "step", "", "1st", "x" * 65])
+def test_a_probe_name_that_would_break_the_probe_table_is_refused(name):
+    from cases import TINY_DAM_BREAK
+
+    text = TINY_DAM_BREAK.replace('name = "corner"', f"name = {name!r}".replace("'", '"')
+                                  .replace("\n", "\\n"))
+    error = error_of(text)
+    assert error.path == "probes.1.name"

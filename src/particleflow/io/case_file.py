@@ -8,6 +8,7 @@ file is only data: nothing in it is executed.
 from __future__ import annotations
 
 import copy
+import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -390,6 +391,13 @@ def _probes(raw: Any, values: dict) -> list[dict]:
             raise CaseError(f"{where}.type", f"{kind!r} is not a probe type; known: "
                                              f"{', '.join(PROBES)}")
         probe = check_table(probe, PROBES[kind], where)
+        # a column of probes.csv: an identifier (no comma or newline to break a row, nothing
+        # the table reader would rename), and not one of the table's own columns
+        if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]{0,63}", probe["name"]) \
+                or probe["name"] in ("step", "time"):
+            raise CaseError(f"{where}.name", f"{probe['name'][:40]!r} is not a probe name: "
+                                             f"letters, digits and '_', not starting with a "
+                                             f"digit, at most 64, not 'step' or 'time'")
         if probe["name"] in names:
             raise CaseError(f"{where}.name", f"{probe['name']!r} is used by another probe")
         names.add(probe["name"])
