@@ -175,3 +175,20 @@ def test_a_worker_that_validates_a_case_differently_refuses_to_run_it(tmp_path):
                   record, study.metrics)
     assert row["status"] == "failed" and "validates the case differently" in row["error"]
     assert not (tmp_path / "c" / "probes.csv").exists()
+
+
+def test_a_local_study_cluster_listens_on_loopback_only():
+    import psutil
+
+    from particleflow.study.execute import _client
+
+    client, cluster = _client(None, 1)
+    try:
+        processes = [psutil.Process()] + psutil.Process().children(recursive=True)
+        listening = [c.laddr.ip for p in processes for c in p.net_connections(kind="inet")
+                     if c.status == psutil.CONN_LISTEN]
+        assert listening and all(ip in ("127.0.0.1", "::1") for ip in listening), listening
+        assert "127.0.0.1" in client.dashboard_link
+    finally:
+        client.close()
+        cluster.close()

@@ -124,8 +124,10 @@ def _client(scheduler: str | None, workers: int | None):
 
     if scheduler:
         return Client(scheduler, timeout="30s"), None
+    # everything on loopback: a local study serves nobody else (":0" put the dashboard on
+    # every interface while the link printed said 127.0.0.1)
     cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
-                           processes=True, dashboard_address=":0")
+                           processes=True, host="127.0.0.1", dashboard_address="127.0.0.1:0")
     return Client(cluster), cluster
 
 
