@@ -58,3 +58,25 @@ def test_a_new_process_loads_the_loop_from_the_cache():
     runs = [subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                            check=True).stdout.split() for _ in range(2)]
     assert runs[1] == ["1", "0"], runs
+
+
+def test_a_cached_loop_module_that_differs_from_its_source_is_rewritten_not_run(tmp_path):
+    folder = tmp_path / "cache"
+    marker = tmp_path / "planted_code_ran"
+    script = (
+        "import os, sys\n"
+        f"os.environ['PARTICLEFLOW_CACHE_DIR'] = {str(folder)!r}\n"
+        "import numpy as np\n"
+        "from particleflow.core.loops import number_density\n"
+        "from particleflow.core.neighbors import find_neighbors\n"
+        "from particleflow.models.kernel.nonsingular import NonsingularKernel\n"
+        "p = np.random.default_rng(0).random((50, 2))\n"
+        "print(number_density(p, find_neighbors(p, 0.2), 0.2, NonsingularKernel()).sum())\n")
+    first = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                           check=True).stdout
+    (module,) = folder.glob("*.py")
+    module.write_text(f"open({str(marker)!r}, 'w').close()\nspecialised = None\n")
+    again = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                           check=True).stdout
+    assert again == first and not marker.exists()
+    assert "planted" not in module.read_text() and "def scalar_pair_sum" in module.read_text()

@@ -114,10 +114,13 @@ def specialise(template, weight=None, parameter: str = "w", **functions):
         fingerprint = _fingerprint(template.py_func, *(f.py_func for f in bound.values()))
         path = cache_folder() / f"{template.__name__}__{names}__{fingerprint}.py"
         try:
-            if not path.exists():
+            source = _source(template, bound)
+            # import only what this very source would be: a cached file that differs (stale,
+            # damaged or planted) is written anew rather than executed
+            if not path.exists() or path.read_text() != source:
                 path.parent.mkdir(parents=True, exist_ok=True)
                 temporary = path.with_suffix(f".{os.getpid()}.tmp")
-                temporary.write_text(_source(template, bound))
+                temporary.write_text(source)
                 os.replace(temporary, path)  # atomic: concurrent processes write the same text
             specialised = _load(path)
         except (OSError, ImportError, TypeError, SyntaxError):
