@@ -94,3 +94,32 @@ def test_a_probe_name_that_would_break_the_probe_table_is_refused(name):
                                   .replace("\n", "\\n"))
     error = error_of(text)
     assert error.path == "probes.1.name"
+
+
+@pytest.mark.parametrize("content, message", [
+    (b"\xff\xfe[case]\n", "not UTF-8"),
+    (b"a=" + b"[" * 100000, "too deeply"),
+    (b"[case]\nspacing = " + b"1" * 5000, "cannot be read"),
+])
+def test_unreadable_case_files_are_case_errors(tmp_path, content, message):
+    from particleflow.io.case_file import load_case
+
+    path = tmp_path / "case.toml"
+    path.write_bytes(content)
+    with pytest.raises(CaseError, match=message):
+        load_case(path)
+
+
+@pytest.mark.parametrize("overrides", [["time.dt=1e-300"], ["time.end=1e300", "time.dt=1e-6"]])
+def test_a_run_of_more_than_a_billion_steps_is_refused(overrides):
+    from cases import TINY_DAM_BREAK
+
+    error = error_of(TINY_DAM_BREAK, overrides)
+    assert error.path == "time.dt" and "steps" in error.message
+
+
+def test_a_huge_value_is_shown_cut_short():
+    from cases import TINY_DAM_BREAK
+
+    error = error_of(TINY_DAM_BREAK, ["time.end=" + "[" * 5000])
+    assert len(str(error)) < 300

@@ -17,6 +17,12 @@ _TYPE_NAMES = {float: "a number", int: "an integer", bool: "true or false", str:
                list: "a list", dict: "a table"}
 
 
+def shown(value: Any, longest: int = 80) -> str:
+    """repr of a value for a message, cut to ``longest`` characters."""
+    text = repr(value)
+    return text if len(text) <= longest else text[:longest] + "..."
+
+
 @dataclass(frozen=True)
 class Param:
     """One parameter: its default (``REQUIRED`` if it has none), type, range and meaning.
@@ -62,7 +68,7 @@ class Param:
         return text
 
     def validate(self, path: str, value: Any) -> Any:
-        bad = CaseError(path, f"got {value!r}; expected {self.allowed()}")
+        bad = CaseError(path, f"got {shown(value)}; expected {self.allowed()}")
         if self.kind is float:
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise bad

@@ -20,6 +20,7 @@ from ..core.errors import CaseError
 from ..core.interfaces import FAMILIES
 from ..core.params import REQUIRED, Param, check_folder_name, check_table, join, suggest
 from ..core.registry import Registry, default_registry
+from ..core.toml_input import parse_toml, read_text
 
 SECTIONS: dict[str, dict[str, Param]] = {
     "case": {
@@ -163,7 +164,7 @@ def parse_value(text: str) -> Any:
     """
     try:
         return tomllib.loads(f"value = {text}")["value"]
-    except tomllib.TOMLDecodeError:
+    except (tomllib.TOMLDecodeError, RecursionError, ValueError):
         return text
 
 
@@ -227,27 +228,24 @@ def override_mapping(overrides) -> dict[str, Any]:
 
 def load_case(path: str | Path, overrides=(), registry: Registry | None = None) -> Case:
     """Read, override and validate a case file."""
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as error:
-        raise CaseError("", f"cannot read case file {path}: {error.strerror}") from None
+    text = read_text(path, "case file")
     return case_from_text(text, overrides, registry, source=str(path))
 
 
 def case_from_text(text: str, overrides=(), registry: Registry | None = None,
                    source: str = "<text>") -> Case:
     """Parse, override and validate; ``overrides`` as :func:`override_mapping` takes them."""
-    try:
-        raw = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
-        raise CaseError("", f"{source} is not valid TOML: {error}") from None
+    raw = parse_toml(text, source)
     mapping = override_mapping(overrides)
     for dotted, value in mapping.items():
         set_dotted(raw, dotted, copy.deepcopy(value))
     case = validate(raw, registry)
     case.text, case.source, case.overrides = text, source, mapping
     return case
+
+
+#: more time steps than this in one run is a unit slip, not a case (a year of wall time at 30 ms)
+MOST_STEPS = 1e9
 
 
 def validate(raw: dict, registry: Registry | None = None) -> Case:
@@ -259,6 +257,10 @@ def validate(raw: dict, registry: Registry | None = None) -> Case:
     values = {name: check_table(raw.get(name, {}), params, name)
               for name, params in SECTIONS.items()}
     check_folder_name("case.name", values["case"]["name"])
+    steps = values["time"]["end"] / values["time"]["dt"]
+    if not steps <= MOST_STEPS:
+        raise CaseError("time.dt", f"time.end / time.dt = {steps:.3g} steps; more than "
+                                   f"{MOST_STEPS:.0e} is taken for a unit slip and refused")
     if values["time"]["end"] < values["time"]["dt"]:
         raise CaseError("time.end", f"{values['time']['end']!r} s is shorter than one time step "
                                     f"(time.dt = {values['time']['dt']!r} s)")

@@ -38,12 +38,12 @@ import hashlib
 import itertools
 import json
 import re
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from ..core.errors import CaseError
+from ..core.toml_input import parse_toml, read_text
 from ..core.params import REQUIRED, Param, check_folder_name, check_table, suggest
 from ..io.case_file import Case, set_dotted, validate
 
@@ -154,12 +154,7 @@ def _identifier(varied: dict[str, Any]) -> str:
 def load_study(path: str | Path) -> Study:
     """Read a study file and its base case, expand and validate every case (no runs)."""
     path = Path(path)
-    try:
-        raw = tomllib.loads(path.read_text())
-    except OSError as error:
-        raise CaseError("", f"cannot read study file {path}: {error.strerror}") from None
-    except tomllib.TOMLDecodeError as error:
-        raise CaseError("", f"{path} is not valid TOML: {error}") from None
+    raw = parse_toml(read_text(path, "study file"), str(path))
     return study_from_dict(raw, path)
 
 
@@ -169,11 +164,7 @@ def study_from_dict(raw: dict, source: Path) -> Study:
             raise CaseError(key, suggest(key, list(SECTIONS)))
     head = check_table(raw.get("study", {}), STUDY, "study")
     base_path = (source.parent / head["base"]).resolve()
-    try:
-        base_text = base_path.read_text()
-    except OSError as error:
-        raise CaseError("study.base", f"cannot read the base case {base_path}: "
-                                      f"{error.strerror}") from None
+    base_text = read_text(base_path, "the base case", "study.base")
     listed = raw.get("cases", [])
     if not isinstance(listed, list) or not all(isinstance(c, dict) for c in listed):
         raise CaseError("cases", "must be an array of tables ([[cases]])")
@@ -199,7 +190,7 @@ def study_from_dict(raw: dict, source: Path) -> Study:
 
 
 def _base_values(study: Study) -> dict:
-    return tomllib.loads(study.base_text)
+    return parse_toml(study.base_text, str(study.base_path))
 
 
 def expand(study: Study) -> list[StudyCase]:
@@ -275,7 +266,7 @@ def case_with_overrides(base_text: str, base_source: str, overrides: dict,
                         base: dict | None = None) -> Case:
     """The base case with ``overrides`` (dotted path -> value) set, validated. Workers call
     this too: a case travels to them as text and overrides, not as built objects."""
-    raw = copy.deepcopy(base) if base is not None else tomllib.loads(base_text)
+    raw = copy.deepcopy(base) if base is not None else parse_toml(base_text, base_source)
     for path, value in overrides.items():
         set_dotted(raw, path, copy.deepcopy(value))
     case = validate(raw)
