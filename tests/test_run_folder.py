@@ -71,3 +71,18 @@ def test_a_shorter_rerun_leaves_no_stale_snapshots_and_keeps_other_files(tmp_pat
     written = {f"snapshots/{p.name}" for p in (out / "snapshots").glob("*.vtu")}
     assert written == listed and len(listed) == 2
     assert (out / "notes.txt").read_text() == "user"
+
+
+def test_a_checkpoint_of_another_case_is_refused_on_resume(tmp_path):
+    from particleflow.io.runner import resume_run
+
+    one, other = tmp_path / "one", tmp_path / "other"
+    run_case(_case("time.end=0.01", "output.checkpoint_every=0.005"), one, progress=False)
+    run_case(_case("time.end=0.01", "output.checkpoint_every=0.005",
+                   "geometry.blocks.0.size=[0.146, 0.146]"), other, progress=False)
+    for checkpoint in (one / "checkpoints").glob("*.npz"):
+        checkpoint.unlink()
+    for checkpoint in (other / "checkpoints").glob("*.npz"):
+        checkpoint.rename(one / "checkpoints" / checkpoint.name)
+    with pytest.raises(CaseError, match="--resume"):
+        resume_run(one, progress=False, overrides=["time.end=0.02"])

@@ -192,3 +192,14 @@ def test_a_local_study_cluster_listens_on_loopback_only():
     finally:
         client.close()
         cluster.close()
+
+
+@pytest.mark.parametrize("scheduler", ["not a url", "tcp://127.0.0.1:9"])
+def test_an_unreachable_or_bad_scheduler_and_no_workers_are_case_errors(scheduler):
+    from particleflow.core.errors import CaseError
+    from particleflow.study.execute import _client
+
+    with pytest.raises(CaseError, match="--scheduler"):
+        _client(scheduler, None, timeout="2s")
+    with pytest.raises(CaseError, match="--workers"):
+        _client(None, -1)

@@ -13,6 +13,7 @@ symbolic link is unlinked itself, never followed: the files it points to are not
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from ..core.errors import CaseError
@@ -73,6 +74,9 @@ def check_folder(out: str | Path, overwrite: bool = False, resume: bool = False)
     out = Path(out)
     if _exists(out) and not out.is_dir():
         raise CaseError("--out", f"{out} is a file, not a folder")
+    if out.is_dir() and not os.access(out, os.W_OK | os.X_OK):
+        raise CaseError("--out", f"{out} cannot be written to (permissions or a read-only "
+                                 f"file system)")
     if out.is_dir() and not (overwrite or resume):
         if is_run_folder(out):
             raise CaseError("--out", f"{out} already holds a run; choose another folder or pass "

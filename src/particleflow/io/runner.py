@@ -204,7 +204,10 @@ def run_case(case: Case, out: str | Path, progress: bool = True, overwrite: bool
             raise CaseError("--resume", f"{folder / 'checkpoints'} holds no readable "
                                         f"checkpoint; run the case again with --overwrite")
         path, arrays = found
-        restore_checkpoint(sim, arrays)
+        try:
+            restore_checkpoint(sim, arrays)
+        except (ValueError, KeyError) as error:
+            raise CaseError("--resume", f"{path}: {error}") from None
         manifest = json.loads((folder / "manifest.json").read_text())
         manifest.setdefault("resumed", []).append(
             {"from_step": int(sim.state.step), "checkpoint": path.name,

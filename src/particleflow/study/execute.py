@@ -119,11 +119,17 @@ def _clock(seconds: float) -> str:
     return f"{seconds // 3600}:{seconds // 60 % 60:02d}:{seconds % 60:02d}"
 
 
-def _client(scheduler: str | None, workers: int | None):
+def _client(scheduler: str | None, workers: int | None, timeout: str = "30s"):
     from distributed import Client, LocalCluster
 
     if scheduler:
-        return Client(scheduler, timeout="30s"), None
+        try:
+            return Client(scheduler, timeout=timeout), None
+        except (OSError, TimeoutError, ValueError, TypeError) as error:
+            raise CaseError("--scheduler", f"no Dask scheduler answered at {scheduler!r}: "
+                                           f"{type(error).__name__}: {error}") from None
+    if workers is not None and workers < 1:
+        raise CaseError("--workers", f"got {workers}; give at least 1")
     # everything on loopback: a local study serves nobody else (":0" put the dashboard on
     # every interface while the link printed said 127.0.0.1)
     cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
