@@ -86,3 +86,28 @@ def test_a_checkpoint_of_another_case_is_refused_on_resume(tmp_path):
         checkpoint.rename(one / "checkpoints" / checkpoint.name)
     with pytest.raises(CaseError, match="--resume"):
         resume_run(one, progress=False, overrides=["time.end=0.02"])
+
+
+@pytest.mark.parametrize("damage", ["indices", "indptr", "step", "shape"])
+def test_a_crafted_checkpoint_is_refused_not_crashed_on(tmp_path, damage):
+    import numpy as np
+
+    from particleflow.io.checkpoint import checkpoints, read_checkpoint
+    from particleflow.io.runner import resume_run
+
+    folder = tmp_path / "run"
+    run_case(_case("time.end=0.01", "output.checkpoint_every=0.005"), folder, progress=False)
+    for path in checkpoints(folder):
+        arrays = read_checkpoint(path)
+        if damage == "indices":
+            arrays["neighbors.indices"] = arrays["neighbors.indices"] + np.uint32(10**6)
+        elif damage == "indptr":
+            arrays["neighbors.indptr"] = arrays["neighbors.indptr"][::-1].copy()
+        elif damage == "step":
+            arrays["state.step"] = np.asarray(-5)
+        else:
+            arrays["state.position"] = arrays["state.position"][:-1]
+        with open(path, "wb") as handle:
+            np.savez(handle, **arrays)
+    with pytest.raises(CaseError, match="--resume"):
+        resume_run(folder, progress=False, overrides=["time.end=0.02"])

@@ -36,7 +36,7 @@ def write_study(folder: Path, body: str, name: str = "tiny") -> Path:
 @pytest.fixture(scope="module")
 def client():
     cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                       dashboard_address=":0")
+                                       host="127.0.0.1", dashboard_address="127.0.0.1:0")
     with distributed.Client(cluster) as connected:
         yield connected
     cluster.close()
@@ -182,12 +182,16 @@ def test_a_local_study_cluster_listens_on_loopback_only():
 
     from particleflow.study.execute import _client
 
+    def listening():
+        processes = [psutil.Process()] + psutil.Process().children(recursive=True)
+        return {(c.laddr.ip, c.laddr.port) for p in processes
+                for c in p.net_connections(kind="inet") if c.status == psutil.CONN_LISTEN}
+
+    before = listening()  # other tests' servers in this process are not the cluster's
     client, cluster = _client(None, 1)
     try:
-        processes = [psutil.Process()] + psutil.Process().children(recursive=True)
-        listening = [c.laddr.ip for p in processes for c in p.net_connections(kind="inet")
-                     if c.status == psutil.CONN_LISTEN]
-        assert listening and all(ip in ("127.0.0.1", "::1") for ip in listening), listening
+        opened = listening() - before
+        assert opened and all(ip in ("127.0.0.1", "::1") for ip, _ in opened), opened
         assert "127.0.0.1" in client.dashboard_link
     finally:
         client.close()

@@ -85,13 +85,46 @@ def latest_checkpoint(run_folder: str | Path) -> tuple[Path, dict] | None:
     return None
 
 
-def restore_checkpoint(sim, arrays: dict[str, np.ndarray]) -> None:
-    """Put a checkpoint's state into a simulation built from the same case."""
+def check_arrays(sim, arrays: dict[str, np.ndarray]) -> None:
+    """Refuse (ValueError) a checkpoint whose arrays would not fit this simulation: the
+    compiled loops index with them unchecked, so a crafted or damaged file could crash the
+    process instead of failing cleanly."""
     state = sim.state
+    for name in STATE_FIELDS + ("time", "step"):
+        if f"state.{name}" not in arrays:
+            raise ValueError(f"the checkpoint has no state.{name}")
     if arrays["state.kind"].shape != state.kind.shape or not np.array_equal(
             arrays["state.kind"], state.kind):
         raise ValueError("the checkpoint's particles do not match the case (another case, or "
                          "the case file changed)")
+    for name in STATE_FIELDS:
+        value, current = arrays[f"state.{name}"], getattr(state, name)
+        if value.shape != current.shape or value.dtype.kind != current.dtype.kind:
+            raise ValueError(f"state.{name} has shape {value.shape} and type {value.dtype}, "
+                             f"not {current.shape} {current.dtype}")
+        if value.dtype.kind == "f" and not np.all(np.isfinite(value)):
+            raise ValueError(f"state.{name} holds values that are not finite")
+    step, time = arrays["state.step"], arrays["state.time"]
+    if step.shape != () or time.shape != () or not 0 <= int(step) <= sim.steps_total \
+            or not np.isfinite(time) or abs(float(time) - int(step) * sim.settings.dt) > \
+            1e-6 * max(1.0, float(time)):
+        raise ValueError(f"step {step} at t = {time} s is not a step of this run (0 to "
+                         f"{sim.steps_total}, dt = {sim.settings.dt} s)")
+    if "neighbors.indptr" in arrays:
+        indptr, indices = arrays["neighbors.indptr"], arrays["neighbors.indices"]
+        if (indptr.ndim != 1 or indices.ndim != 1 or indptr.size != state.count + 1
+                or indptr.dtype.kind not in "iu" or indices.dtype.kind not in "iu"
+                or indptr[0] != 0 or int(indptr[-1]) != indices.size
+                or np.any(np.diff(indptr.astype(np.int64)) < 0)
+                or (indices.size and int(indices.max()) >= state.count)):
+            raise ValueError("the checkpoint's neighbour lists are not lists of this case's "
+                             "particles")
+
+
+def restore_checkpoint(sim, arrays: dict[str, np.ndarray]) -> None:
+    """Put a checkpoint's state into a simulation built from the same case (checked first)."""
+    state = sim.state
+    check_arrays(sim, arrays)
     for name in STATE_FIELDS:
         setattr(state, name, arrays[f"state.{name}"].copy())
     state.time = float(arrays["state.time"])
