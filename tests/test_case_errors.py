@@ -123,3 +123,14 @@ def test_a_huge_value_is_shown_cut_short():
 
     error = error_of(TINY_DAM_BREAK, ["time.end=" + "[" * 5000])
     assert len(str(error)) < 300
+
+
+@pytest.mark.parametrize("overrides", [
+    ["motion.type=harmonic", "motion.amplitude=1e300"],
+    ["motion.type=harmonic", "motion.omega=1e300"],
+    ["motion.type=harmonic", "motion.amplitude=0.5", "motion.omega=100"],
+])
+def test_a_motion_that_would_tear_the_tank_away_is_refused(overrides):
+    from cases import TINY_DAM_BREAK
+
+    assert error_of(TINY_DAM_BREAK, overrides).path == "motion"

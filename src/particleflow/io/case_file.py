@@ -267,11 +267,36 @@ def validate(raw: dict, registry: Registry | None = None) -> Case:
     values["geometry"] = _geometry(raw.get("geometry"), values["case"]["spacing"])
     components = _components(raw, registry)
     components["motion"].check_end_time(values["time"]["end"])
+    _check_motion(components["motion"], values)
     values["motion"] = components["motion"].describe()
     values["components"] = {family: c.describe() for family, c in components.items()
                             if family != "motion"}
     values["probes"] = _probes(raw.get("probes", []), values)
     return Case(values, components=components)
+
+
+def _check_motion(motion, values: dict) -> None:
+    """The tank's corners, sampled over the run, may not travel farther than a hundred tank
+    sizes, nor faster than half a spacing per step: beyond either the neighbour search and the
+    wall treatment break down (an amplitude of 1e300 crashed the process in the binning)."""
+    tank = values["geometry"]["tank"]
+    spacing, dt, end = values["case"]["spacing"], values["time"]["dt"], values["time"]["end"]
+    size = max(tank["width"], tank["height"])
+    corners = np.array([[0.0, 0.0], [tank["width"], 0.0], [0.0, tank["height"]],
+                        [tank["width"], tank["height"]]])
+    farthest = fastest = 0.0
+    with np.errstate(all="ignore"):
+        for t in np.linspace(0.0, end, 2001):
+            moved, velocity = motion.rigid_transform(float(t), corners)
+            farthest = max(farthest, float(np.max(np.abs(moved - corners))))
+            fastest = max(fastest, float(np.max(np.linalg.norm(velocity, axis=1))))
+    if not np.isfinite(farthest) or farthest > 100.0 * size:
+        raise CaseError("motion", f"moves the tank {farthest:.3g} m, more than 100 tank sizes "
+                                  f"({100.0 * size:.3g} m)")
+    if not np.isfinite(fastest) or fastest * dt > 0.5 * spacing:
+        raise CaseError("motion", f"moves the walls at up to {fastest:.3g} m/s, "
+                                  f"{fastest * dt / spacing:.3g} spacings per step; at most 0.5 "
+                                  f"(lower time.dt, or the amplitude or frequency)")
 
 
 def _geometry(raw: Any, spacing: float) -> dict:
