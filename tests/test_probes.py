@@ -122,3 +122,15 @@ def test_a_splashed_particle_moves_the_runup_gauge_but_not_the_elevation_gauge(c
     sim.state.position[splash] = [0.796, depth - 0.5 * spacing + 0.06]
     assert runup.read(sim) == pytest.approx(depth + 0.06, abs=1e-9)
     assert surface.read(sim) == pytest.approx(depth, abs=0.6 * spacing)
+
+
+def test_the_wave_gauge_reads_no_higher_than_the_roof(coarse_sloshing):
+    # the kernel sum counts the roof's particles as solid, so without the ceiling water
+    # pressed against the roof read as a surface above it (0.509 m under a 0.496 m roof)
+    from particleflow.cases.probes import ElevationProbe
+
+    sim = build_simulation(coarse_sloshing)
+    (surface,) = _gauges(sim, "right_surface")
+    assert surface.ceiling == coarse_sloshing.values["geometry"]["tank"]["height"]
+    low_roof = ElevationProbe("g", 0.4, coarse_sloshing.spacing, ceiling=0.2)
+    assert low_roof.read(sim) == 0.2

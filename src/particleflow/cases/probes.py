@@ -153,9 +153,12 @@ class ElevationProbe:
 
     kind = "elevation"
 
-    def __init__(self, name: str, x: float, spacing: float, support: float = 3.0):
+    def __init__(self, name: str, x: float, spacing: float, support: float = 3.0,
+                 ceiling: float = np.inf):
         self.name = name
         self.x = x
+        #: the roof's height: water pressed against it reads the roof, not the wall above
+        self.ceiling = ceiling
         self.spacing = spacing
         self.radius = support * spacing
         # the kernel sum of a full lattice around a point: the interior value of the sum
@@ -166,9 +169,10 @@ class ElevationProbe:
     def read(self, simulation) -> float:
         state = simulation.state
         origin, axes = simulation.motion.frame(state.time, state.position.shape[1])
-        return float(surface_height(state.position, simulation.fluid, ~simulation.fluid, origin,
-                                    axes, self.x, self.radius, 0.25 * self.spacing, 0.0,
-                                    self.normal))
+        height = surface_height(state.position, simulation.fluid, ~simulation.fluid, origin,
+                                axes, self.x, self.radius, 0.25 * self.spacing, 0.0,
+                                self.normal)
+        return float(min(height, self.ceiling))
 
 
 class RunUpProbe:

@@ -481,7 +481,9 @@ def build_simulation(case: Case, registry: Registry | None = None):
             probes.append(PressureProbe(probe["name"], probe["position"],
                                         probe["radius"] * spacing))
         elif probe["type"] == "elevation":
-            probes.append(ElevationProbe(probe["name"], probe["x"], spacing, probe["support"]))
+            tank = v["geometry"]["tank"]
+            probes.append(ElevationProbe(probe["name"], probe["x"], spacing, probe["support"],
+                                         tank["height"] if tank["roof"] else np.inf))
         elif probe["type"] == "runup":
             probes.append(RunUpProbe(probe["name"], probe["x"], probe["window"] * spacing,
                                      spacing))
