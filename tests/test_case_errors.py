@@ -134,3 +134,17 @@ def test_a_motion_that_would_tear_the_tank_away_is_refused(overrides):
     from cases import TINY_DAM_BREAK
 
     assert error_of(TINY_DAM_BREAK, overrides).path == "motion"
+
+
+def test_a_case_too_big_for_the_machine_is_refused_with_both_numbers():
+    from cases import TINY_DAM_BREAK
+    from particleflow.io.case_file import build_simulation, case_from_text, check_memory
+
+    huge = ["geometry.tank.width=100.0", "geometry.tank.height=100.0", "case.spacing=0.01",
+            "geometry.blocks.0.size=[0.2, 0.2]"]
+    case = case_from_text(TINY_DAM_BREAK, huge)
+    refusal = r"100,\d{3},\d{3} particles need about .* GB; .* GB is available"
+    with pytest.raises(CaseError, match=refusal):
+        build_simulation(case)
+    # the setting raises the cap (the check alone: this case is not built here)
+    check_memory(case_from_text(TINY_DAM_BREAK, huge + ["health.memory_fraction=100"]).values, 3)

@@ -8,6 +8,7 @@ file is only data: nothing in it is executed.
 from __future__ import annotations
 
 import copy
+import os
 import re
 import tomllib
 from dataclasses import dataclass, field
@@ -63,6 +64,9 @@ SECTIONS: dict[str, dict[str, Param]] = {
                         choices=("stop", "warn")),
         "domain_margin": Param(0.5, "fluid further outside the tank than this times its size "
                                     "is lost", low=0.0, low_open=True),
+        "memory_fraction": Param(0.8, "largest share of the machine's available memory a case "
+                                      "may need (its estimate), checked before it is built",
+                                 low=0.0, low_open=True, high=100.0),
     },
     "output": {
         "every": Param(0.01, "simulated time between snapshots", low=0.0, low_open=True,
@@ -452,6 +456,48 @@ def fresh_components(case: Case, registry: Registry | None = None) -> dict:
     return components
 
 
+#: memory of a run: a fixed part (Python, numba, the compiled loops) and a part per particle
+#: (state, neighbour lists, PPE matrix, AMG hierarchy). Measured (peak RSS after 12 steps of
+#: the coarse sloshing case at 8, 4 and 2 mm: 208, 227, 294 MB for 4,108, 14,380 and 53,524
+#: particles): 1.7-1.9 kB a particle; 2.5 kB leaves room for disordered flows' longer lists
+MEMORY_BASE_BYTES, MEMORY_PER_PARTICLE_BYTES = 250e6, 2.5e3
+
+
+def particle_bound(values: dict, layers: int) -> int:
+    """An upper bound on the particles of a case: its tank's lattice with the wall layers."""
+    tank, spacing = values["geometry"]["tank"], values["case"]["spacing"]
+    across = round(tank["width"] / spacing) + 2 * layers
+    up = round(tank["height"] / spacing) + 2 * layers
+    return int(across) * int(up)
+
+
+def available_memory() -> float | None:
+    """Bytes of memory available now (Linux and most Unix); None where it cannot be read."""
+    try:
+        return float(os.sysconf("SC_AVPHYS_PAGES")) * float(os.sysconf("SC_PAGE_SIZE"))
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def memory_estimate(values: dict, layers: int) -> tuple[int, float]:
+    """(particle bound, estimated bytes) of a case."""
+    count = particle_bound(values, layers)
+    return count, MEMORY_BASE_BYTES + MEMORY_PER_PARTICLE_BYTES * count
+
+
+def check_memory(values: dict, layers: int) -> None:
+    """Refuse a case whose estimate exceeds ``health.memory_fraction`` of the memory available
+    (a 100 m x 100 m tank at 10 mm, 10^8 particles, allocated until the machine ran out)."""
+    count, needed = memory_estimate(values, layers)
+    available = available_memory()
+    share = values["health"]["memory_fraction"]
+    if available is not None and needed > share * available:
+        raise CaseError("geometry.tank", f"up to {count:,} particles need about "
+                                         f"{needed / 1e9:.3g} GB; {available / 1e9:.3g} GB is "
+                                         f"available and health.memory_fraction = {share} "
+                                         f"allows {share * available / 1e9:.3g} GB")
+
+
 def build_simulation(case: Case, registry: Registry | None = None):
     """The simulation a validated case describes, with components of its own."""
     from ..cases.layout import layout
@@ -466,6 +512,7 @@ def build_simulation(case: Case, registry: Registry | None = None):
     radii = {use: ratio * spacing for use, ratio in v["influence_radius"].items()}
     components = fresh_components(case, registry)
     wall_layers, dummy_layers = components["boundary"].layers(spacing, radii)
+    check_memory(v, wall_layers + dummy_layers)
     position, kind = layout(v["geometry"], spacing, wall_layers, dummy_layers)
     state = ParticleState(position, np.zeros_like(position), kind)
     settings = Settings(

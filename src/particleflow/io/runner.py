@@ -195,6 +195,13 @@ def run_case(case: Case, out: str | Path, progress: bool = True, overwrite: bool
     registry = default_registry()
     check_folder(out, overwrite=overwrite, resume=resume)  # refuse before any work
     sim = build_simulation(case)
+    if progress:
+        from .case_file import MEMORY_BASE_BYTES, MEMORY_PER_PARTICLE_BYTES
+
+        state = sim.state
+        estimate = MEMORY_BASE_BYTES + MEMORY_PER_PARTICLE_BYTES * state.count
+        stream.write(f"{state.count:,} particles ({int(sim.fluid.sum()):,} fluid), about "
+                     f"{estimate / 1e6:,.0f} MB; {sim.steps_total:,} steps\n")
     folder = prepare_folder(Path(out), overwrite=overwrite, resume=resume)
     output = case.values["output"]
     names = [p.name for p in sim.probes]

@@ -41,7 +41,12 @@ class Health:
 
     @classmethod
     def from_case(cls, table: dict) -> "Health":
-        return cls(**table)
+        """From the case's ``[health]`` table (its keys for other checks, such as the memory
+        estimate made before the case is built, left out)."""
+        import dataclasses
+
+        names = {f.name for f in dataclasses.fields(cls)}
+        return cls(**{k: v for k, v in table.items() if k in names})
 
     def check(self, sim) -> list[str]:
         """Raise on a hard failure or a soft one set to stop; return the warnings."""
