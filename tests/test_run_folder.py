@@ -111,3 +111,34 @@ def test_a_crafted_checkpoint_is_refused_not_crashed_on(tmp_path, damage):
             np.savez(handle, **arrays)
     with pytest.raises(CaseError, match="--resume"):
         resume_run(folder, progress=False, overrides=["time.end=0.02"])
+
+
+def test_a_full_disk_stops_the_run_cleanly_and_the_resume_goes_on(tmp_path, monkeypatch):
+    import errno
+    import json
+
+    from particleflow.io import snapshots
+    from particleflow.io.runner import resume_run
+
+    settings = ("time.end=0.04", "output.every=0.01", "output.checkpoint_every=0.005")
+    whole = tmp_path / "whole"
+    run_case(_case(*settings), whole, progress=False)
+    real_write, calls = snapshots.SnapshotSeries.write, []
+
+    def full_disk(series, state):
+        calls.append(state.step)
+        if len(calls) == 4:  # a temporary snapshot half written, then no space
+            (series.folder / "snapshots" / f".snapshot_{state.step:07d}.tmp.vtu").write_text("x")
+            raise OSError(errno.ENOSPC, "No space left on device", "snapshot")
+        return real_write(series, state)
+
+    folder = tmp_path / "run"
+    monkeypatch.setattr(snapshots.SnapshotSeries, "write", full_disk)
+    with pytest.raises(CaseError, match="No space left on device"):
+        run_case(_case(*settings), folder, progress=False)
+    manifest = json.loads((folder / "manifest.json").read_text())
+    assert manifest["status"] == "failed" and "No space left" in manifest["error"]
+    assert not [p for p in folder.rglob(".*") if p.is_file()]  # no temporary left
+    monkeypatch.setattr(snapshots.SnapshotSeries, "write", real_write)
+    resume_run(folder, progress=False)
+    assert (folder / "probes.csv").read_bytes() == (whole / "probes.csv").read_bytes()

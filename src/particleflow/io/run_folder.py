@@ -49,6 +49,13 @@ def _exists(path: Path) -> bool:
     return path.is_symlink() or path.exists()
 
 
+def remove_temporaries(folder: Path) -> None:
+    """Remove the hidden temporary files that an interrupted write may have left."""
+    for path in owned_paths(folder):
+        if path.name.startswith(".") and not path.is_dir():
+            path.unlink(missing_ok=True)
+
+
 def is_run_folder(folder: Path) -> bool:
     return _exists(Path(folder) / "manifest.json")
 

@@ -24,7 +24,7 @@ from .manifest import build_manifest, dumps
 from .plots import plot_run
 from .probe_table import read_probes  # noqa: F401  (re-exported: the run folder's reader)
 from .checkpoint import latest_checkpoint, restore_checkpoint, write_checkpoint
-from .run_folder import check_folder, prepare_folder
+from .run_folder import check_folder, prepare_folder, remove_temporaries
 from .snapshots import SnapshotSeries, snapshot_mesh
 
 WARNINGS_SHOWN = 10  # health warnings printed; all are counted in the manifest
@@ -97,8 +97,10 @@ class _Table:
         self.file.flush()
 
     def close(self) -> None:
-        self.flush()
-        self.file.close()
+        try:
+            self.flush()
+        finally:
+            self.file.close()
 
 
 def _keep_rows_up_to(path: Path, step: int) -> None:
@@ -291,15 +293,32 @@ def run_case(case: Case, out: str | Path, progress: bool = True, overwrite: bool
                         f"{state.time:.6g} s); checkpoint written. Resume with: particleflow "
                         f"run --resume {folder}", signals.caught, folder)
             status = "finished"
+    except OSError as error:  # disk full, a read-only or vanished folder: say so, keep the run
+        manifest["error"] = f"cannot write the run folder: {error.strerror or error}"
+        raise CaseError("--out", f"cannot write to {folder} ({error.strerror or error}, "
+                                 f"{error.filename or 'a table'}); the run stopped at step "
+                                 f"{sim.state.step}. Once there is room: particleflow run "
+                                 f"--resume {folder}") from None
     finally:
-        probes.close(), steps.close()
+        for table in (probes, steps):
+            try:
+                table.close()
+            except OSError:
+                pass  # the disk is full: the resume cuts the tables back to its checkpoint
+        remove_temporaries(folder)
         manifest["status"] = status
         manifest["health_warnings"] = dict(health.warnings)
         manifest["steps"] = int(sim.state.step)
         manifest["end_time_reached"] = float(sim.state.time)
         manifest["wall_seconds"] = (manifest.get("wall_seconds", 0.0) if resume else 0.0) \
             + time.perf_counter() - started
-        write_atomic(folder / "manifest.json", dumps(manifest))
+        try:
+            write_atomic(folder / "manifest.json", dumps(manifest))
+        except OSError:
+            try:  # a full disk has no room for a second copy: overwrite the old one in place
+                (folder / "manifest.json").write_text(dumps(manifest))
+            except OSError:
+                pass  # nothing can be written; the error raised says why
     if progress:
         meter.update(sim, step_ms, force=True)
     if output["plots"]:
