@@ -479,10 +479,15 @@ def available_memory() -> float | None:
         return None
 
 
+def memory_bytes(particles: int) -> float:
+    """The estimated memory of a run of this many particles."""
+    return MEMORY_BASE_BYTES + MEMORY_PER_PARTICLE_BYTES * particles
+
+
 def memory_estimate(values: dict, layers: int) -> tuple[int, float]:
     """(particle bound, estimated bytes) of a case."""
     count = particle_bound(values, layers)
-    return count, MEMORY_BASE_BYTES + MEMORY_PER_PARTICLE_BYTES * count
+    return count, memory_bytes(count)
 
 
 def check_memory(values: dict, layers: int) -> None:

@@ -198,10 +198,10 @@ def run_case(case: Case, out: str | Path, progress: bool = True, overwrite: bool
     check_folder(out, overwrite=overwrite, resume=resume)  # refuse before any work
     sim = build_simulation(case)
     if progress:
-        from .case_file import MEMORY_BASE_BYTES, MEMORY_PER_PARTICLE_BYTES
+        from .case_file import memory_bytes
 
         state = sim.state
-        estimate = MEMORY_BASE_BYTES + MEMORY_PER_PARTICLE_BYTES * state.count
+        estimate = memory_bytes(state.count)
         stream.write(f"{state.count:,} particles ({int(sim.fluid.sum()):,} fluid), about "
                      f"{estimate / 1e6:,.0f} MB; {sim.steps_total:,} steps\n")
     folder = prepare_folder(Path(out), overwrite=overwrite, resume=resume)

@@ -124,6 +124,7 @@ def normal_matrix_loop(start, column, vector, begin, entries, owner, rows, row_o
                 cols[p + 1], data[p + 1] = c, v
     return indptr, cols, data, anchored
 
+
 class ExactProjection(Projection):
     """A = G_f^T G_f + epsilon A_lap over the free rows (G_f: the gradient's fluid rows and free
     columns; A_lap: the Laplacian model's PPE matrix), D = -G^T (with the walls' velocity).
@@ -144,7 +145,7 @@ class ExactProjection(Projection):
 
     def __init__(self, **values):
         super().__init__(**values)
-        self._gradient = None  # (key, matrix over the carrying particles)
+        self._gradient = None  # (step key, G by rows) for this pressure stage
 
     @staticmethod
     def _pair_weight(sim):
@@ -167,12 +168,6 @@ class ExactProjection(Projection):
                                         sim.n0["pressure_gradient"], sim.kernel)
         self._gradient = (key, rows)
         return rows
-
-    def gradient_matrix(self, sim) -> sp.csr_matrix:
-        """G as the sparse (N D, N) matrix the correction applies to the fluid."""
-        s = sim.settings
-        return sim.gradient.matrix(sim.state.position, sim.neighbors, sim.fluid, sim.carries,
-                                   s.radii["gradient"], sim.n0["pressure_gradient"], sim.kernel)
 
     def matrix(self, sim, dirichlet):
         start, column, vector = self._gradient_rows(sim)
@@ -202,4 +197,3 @@ class ExactProjection(Projection):
             sim.state.position, velocity, sim.neighbors.indptr, sim.neighbors.indices, target,
             sim.carries, s.radii["gradient"], sim.state.position.shape[1]
             / sim.n0["pressure_gradient"], out)
-
