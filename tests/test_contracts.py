@@ -166,6 +166,48 @@ def test_boundary_dries_only_wall_particles_and_keeps_a_full_one_wet(name):
     assert dry[1] and not dry[2]         # a wall with no fluid against it is dry; a full one wet
 
 
+@pytest.mark.parametrize("name", registered("boundary"))
+@settings(max_examples=8, deadline=None)
+@given(time=st.floats(0.0, 2.0), level=st.floats(-5e3, 5e3))
+def test_boundary_wall_pressure_from_the_fluid_is_exact_for_a_fluid_at_rest_in_its_frame(
+        name, time, level):
+    # a wall model that derives the walls' pressure from the fluid's (pressure_extrapolation)
+    # must give every wet wall particle of a fluid at rest in the accelerating tank the
+    # pressure of that fluid's field, P = rho (g - a) . r + level: the wall reads the fluid
+    from particleflow.io.case_file import build_simulation, load_case
+    from particleflow.solver import stages
+
+    from cases import EXAMPLES
+
+    case = load_case(EXAMPLES / "hydrostatic.toml", [
+        "case.spacing=0.02", f"components.boundary.type={name}", "motion.type=harmonic",
+        "motion.amplitude=0.01", "motion.omega=5.0", "output.progress_every=0"])
+    sim = build_simulation(case)
+    sim.state.time = time
+    stages.move_walls(sim)
+    stages.neighbors(sim)
+    dirichlet = np.zeros(sim.state.count, dtype=np.bool_)
+    found = sim.boundary.pressure_extrapolation(sim, dirichlet)
+    if found is None:
+        return  # the walls' pressures are PPE unknowns
+    transfer, head = found
+    rows = sim.pressure_particles
+    fluid_rows = sim.fluid[rows]
+    dt = sim.settings.dt
+    acceleration = (sim.motion.rigid_transform(time + dt + 1e-4, np.zeros((1, 2)))[1]
+                    - sim.motion.rigid_transform(time + dt - 1e-4, np.zeros((1, 2)))[1])[0] / 2e-4
+    load = sim.settings.density * (sim.settings.gravity - acceleration)
+    position = sim.state.position[rows]
+    field = position @ load + level
+    dense = transfer.toarray()
+    assert np.allclose(dense[np.ix_(fluid_rows, fluid_rows)], np.eye(fluid_rows.sum()))
+    assert not dense[:, ~fluid_rows].any()            # no wall row is an unknown
+    pressure = transfer @ np.where(fluid_rows, field, 0.0) + head
+    wet = ~fluid_rows & (np.abs(dense).sum(axis=1) > 0)
+    assert wet.sum() > 10
+    assert np.allclose(pressure[wet], field[wet], rtol=1e-9, atol=1e-6 * np.abs(field).max())
+
+
 @pytest.mark.parametrize("name", registered("collision"))
 def test_collision_keeps_separated_pairs_and_never_brings_pairs_closer(name):
     points = np.array([[0.0, 0.0], [0.3 * SPACING, 0.0], [5 * SPACING, 0.0], [6 * SPACING, 0.0]])

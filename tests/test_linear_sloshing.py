@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from particleflow.analysis.linear_sloshing import dynamic_pressure, surface_elevation
+from particleflow.analysis.linear_sloshing import (dynamic_pressure, forced_overrides,
+                                                   surface_elevation)
 from particleflow.analysis.sloshing_frequency import linear_frequency
 from particleflow.io.case_file import build_simulation, load_case
 from particleflow.solver.simulation import single_threaded_blas
@@ -38,10 +39,9 @@ def test_the_linear_response_grows_towards_resonance():
 
 def _run(amplitude, spacing=0.02, dt=1e-3):
     omega = 0.5 * linear_frequency(L, D)
-    case = load_case(EXAMPLES / "sloshing_coarse.toml", [
-        f"case.spacing={spacing}", "geometry.tank.height=0.48", f"geometry.tank.fill_depth={D}",
-        f"time.dt={dt}", "time.end=1.5", f"motion.omega={omega}", f"motion.amplitude={amplitude}",
-        "output.progress_every=0", "components.projection.type=exact"])
+    case = load_case(EXAMPLES / "sloshing_coarse.toml",
+                     forced_overrides(spacing, dt, 1.5, amplitude, omega)
+                     + ["output.progress_every=0"])
     sim = build_simulation(case)
     rows = []
     with single_threaded_blas():

@@ -22,12 +22,15 @@ def _inside_tank(sim, width, height, spacing):
             and np.all(fluid[:, 1] > -half) and np.all(fluid[:, 1] < height + 10 * spacing))
 
 
-@pytest.fixture(scope="module", params=[0.0, 1.0e-6], ids=["incompressible", "quasi-compressible"])
+@pytest.fixture(scope="module", params=[["scheme.compressibility=0"],
+                                        ["scheme.compressibility=1e-6"],
+                                        ["components.boundary.type=extrapolated"]],
+                ids=["incompressible", "quasi-compressible", "extrapolated-wall"])
 def still_water(tmp_path_factory, request):
-    # the quasi-compressible PPE must also come to rest at rho g h, uncompressed
+    # the quasi-compressible PPE and the extrapolated wall must also come to rest at rho g h,
+    # uncompressed
     case = load_case(EXAMPLES / "hydrostatic.toml", ["output.snapshots=false",
-                                                     "output.progress_every=0",
-                                                     f"scheme.compressibility={request.param}"])
+                                                     "output.progress_every=0"] + request.param)
     return case, run_case(case, tmp_path_factory.mktemp("still"), progress=False)
 
 

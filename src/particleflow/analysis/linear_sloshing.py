@@ -52,3 +52,29 @@ def dynamic_pressure(x, z, t, width, depth, amplitude, omega, density=1000.0, mo
     rate, acceleration, k, c = modal_rates(t, width, depth, amplitude, omega, modes, gravity)
     shape = np.cos(k * x) * np.cosh(k * z) / np.cosh(k * depth)
     return -density * ((rate * shape).sum(axis=1) + (x - 0.5 * width) * acceleration)
+
+
+#: the comparison case (docs/validation.md, "Forced sloshing below resonance"): the paper's
+#: tank, water 0.24 m deep (a whole number of rows at 20, 8 and 4 mm), A = 20 mm, omega = omega_1/2
+WIDTH, DEPTH, AMPLITUDE = 0.8, 0.24, 0.02
+
+
+def forced_overrides(spacing: float, dt: float, end: float, amplitude: float,
+                     omega: float) -> list[str]:
+    """``--set`` overrides of examples/sloshing_coarse.toml that make the comparison case."""
+    # the roof (never reached at this amplitude) at a whole number of spacings below 0.5 m
+    height = np.floor(0.5 / spacing + 1e-9) * spacing
+    return [f"case.spacing={spacing}", f"geometry.tank.height={height:.6g}",
+            f"geometry.tank.fill_depth={DEPTH}", f"time.dt={dt}", f"time.end={end}",
+            f"motion.omega={omega}", f"motion.amplitude={amplitude}"]
+
+
+def response_errors(time, response, theory, ends) -> list[float]:
+    """max |response - theory| until each of ``ends`` (s), as a fraction of the theory's largest
+    magnitude over that window."""
+    errors = []
+    for end in ends:
+        window = time <= end + 1e-12
+        scale = float(np.abs(theory[window]).max()) or 1.0
+        errors.append(float(np.abs(response[window] - theory[window]).max()) / scale)
+    return errors

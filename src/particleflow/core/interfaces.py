@@ -176,6 +176,14 @@ class Boundary(Component):
         neighbourhoods, and a wall particle with fluid pressed against it looks one-sided too.
         """
 
+    def pressure_extrapolation(self, sim, dirichlet):
+        """None (the default): every pressure-carrying wall particle is a PPE unknown. A wall
+        model that derives the walls' pressure from the fluid's returns ``(T, h)`` over the
+        pressure rows instead: P_rows = T P + h, T (sparse, rows x rows) the identity on the
+        fluid rows and zero in the wall rows' columns; the pressure stage then solves the
+        Galerkin-reduced system T^T A T P = T^T (b - A h)."""
+        return None
+
 
 class Collision(Component):
     """Correction of the velocities of pairs that come too close (in place)."""

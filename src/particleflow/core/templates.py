@@ -236,3 +236,40 @@ def approach_update(position, velocity, fluid, indptr, indices, fluid_distance, 
         for d in range(dim):
             position[i, d] += dt * (new_velocity[i, d] - velocity[i, d])
             velocity[i, d] = new_velocity[i, d]
+
+
+@nb.njit(parallel=True)  # cached through core.specialise
+def weight_rows(position, indptr, indices, target, include, re, w):
+    """CSR (particles by particles) of the kernel weights w(r_ij) of the rows in ``target``
+    to their neighbours j in ``include`` within ``re``: the weights of an interpolation (a
+    Shepard average once each row is divided by its sum). Returns ``(indptr, columns, data)``."""
+    n = position.shape[0]
+    re2 = re * re
+    size = np.zeros(n + 1, dtype=np.int64)
+    for i in nb.prange(n):
+        if not target[i]:
+            continue
+        count = 0
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            if include[j] and j != i and squared_distance(position, i, j) < re2:
+                count += 1
+        size[i + 1] = count
+    for i in range(n):
+        size[i + 1] += size[i]
+    cols = np.empty(size[n], dtype=np.int64)
+    data = np.empty(size[n])
+    for i in nb.prange(n):
+        slot = size[i]
+        if not target[i]:
+            continue
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            if not include[j] or j == i:
+                continue
+            r2 = squared_distance(position, i, j)
+            if r2 < re2:
+                cols[slot] = j
+                data[slot] = w(np.sqrt(r2), re)
+                slot += 1
+    return size, cols, data

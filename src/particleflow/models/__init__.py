@@ -1,6 +1,7 @@
 """The built-in models, registered through the same pluggy hook a plugin implements."""
 
 from ..core.hookspecs import hookimpl
+from .boundary.extrapolated import ExtrapolatedWallBoundary
 from .boundary.wall_dummy import WallDummyBoundary
 from .collision.dynamic_stabilisation import DynamicStabilisation
 from .collision.koshizuka import KoshizukaCollision
@@ -43,7 +44,7 @@ BUILTINS = (
     MixedSource, NumberDensitySource, DivergenceSource, HigherOrderSource,
     ErrorCompensatingSource,
     VectorFSurface, NumberDensitySurface, CombinedSurface,
-    WallDummyBoundary,
+    WallDummyBoundary, ExtrapolatedWallBoundary,
     KoshizukaCollision, NoCollision, DynamicStabilisation,
     AmgCG, CG, DirectSolver,
     FixedMotion, HarmonicMotion, RollMotion, TabulatedMotion,

@@ -21,6 +21,7 @@ import time
 
 import numba as nb
 import numpy as np
+import scipy.sparse as sp
 
 from ..core.errors import SimulationError
 from ..core.interfaces import SourceInputs, SurfaceInputs
@@ -122,6 +123,26 @@ def _shift_diagonal(indptr, indices, data, free, shift):
                     break
 
 
+def _reduce(matrix, rhs, free, transfer, head):
+    """The PPE over the fluid rows when the walls' pressure is T P + h (Boundary.
+    pressure_extrapolation): T^T A T, T^T (b - A h); the wall rows keep their place as
+    decoupled rows with P = 0 (same size and order every step: the AMG hierarchy is reused),
+    and ``restore`` maps the solution back to every row."""
+    reduced = (transfer.T @ (matrix @ transfer)).tocsr()
+    unknown = np.diff(transfer.tocsc().indptr) > 0  # the rows whose columns T keeps
+    free = free & unknown
+    diagonal = reduced.diagonal()
+    scale = float(diagonal[free].mean()) if free.any() else 1.0
+    reduced = (reduced + sp.diags(np.where(unknown, 0.0, scale))).tocsr()
+    reduced.sort_indices()
+    reduced_rhs = np.where(free, transfer.T @ (rhs - matrix @ head), 0.0)
+
+    def restore(solution):
+        return transfer @ solution + head
+
+    return reduced, reduced_rhs, free, restore
+
+
 def pressure(sim) -> None:
     """Assemble and solve the PPE (eq. 7) for P^{n+1} over the pressure-carrying particles.
 
@@ -154,6 +175,9 @@ def pressure(sim) -> None:
         shift = s.density * s.compressibility / s.dt**2
         _shift_diagonal(matrix.indptr, matrix.indices, matrix.data, free, shift)
         rhs += np.where(free, shift * state.pressure[rows], 0.0)
+    extrapolation = sim.boundary.pressure_extrapolation(sim, dirichlet)
+    if extrapolation is not None:
+        matrix, rhs, free, restore = _reduce(matrix, rhs, free, *extrapolation)
     sim.timings["ppe_assembly"] = time.perf_counter() - start
     result = np.zeros(state.count)
     if free.any():
@@ -162,7 +186,8 @@ def pressure(sim) -> None:
         sim.solve_info = info
         sim.timings["preconditioner"] = info.setup_seconds
         sim.timings["solve"] = info.solve_seconds
-        result[rows] = np.where(free, solution, 0.0)
+        solution = np.where(free, solution, 0.0)
+        result[rows] = solution if extrapolation is None else restore(solution)
     if s.clamp_negative_pressure:
         np.maximum(result, 0.0, out=result)
     state.pressure = result
