@@ -81,10 +81,69 @@ def test_a_ppe_that_does_not_converge_stops_or_warns(case_file, tmp_path, capsys
         assert json.loads((out / "manifest.json").read_text())["health_warnings"]["ppe"] > 0
 
 
-def test_a_particle_outside_the_domain_is_named():
+def test_a_particle_outside_the_domain_is_named_and_stops_the_run_when_asked():
     sim = build_simulation(case_from_text(TINY_DAM_BREAK))
     lost = int(np.flatnonzero(sim.fluid)[7])
     sim.state.position[lost] = [50.0, 0.1]
     with pytest.raises(SimulationError, match=f"1 fluid particles left the domain .*#{lost} "
                                               f"at \\(50, 0.1\\)"):
-        Health().check(sim)
+        Health(on_escape="stop").check(sim)
+
+
+def test_escaped_fluid_is_removed_counted_and_the_run_goes_on():
+    sim = build_simulation(case_from_text(TINY_DAM_BREAK))
+    count, fluid = sim.state.count, int(sim.fluid.sum())
+    sim.step()
+    lost = np.flatnonzero(sim.fluid)[[3, 7]]
+    keep_position = sim.state.position[np.flatnonzero(sim.fluid)[8]].copy()
+    sim.state.position[lost] = [[0.2, 5.0], [0.3, 6.0]]
+    health = Health()
+    warnings = health.check(sim)
+    assert len(warnings) == 1 and "2 fluid particles left the domain" in warnings[0]
+    assert "removed" in warnings[0] and health.warnings["escape"] == 1
+    assert sim.state.count == count - 2 and int(sim.fluid.sum()) == fluid - 2
+    assert sim.removed.tolist() == sorted(lost.tolist())
+    assert np.array_equal(sim.state.position[np.flatnonzero(sim.fluid)[6]], keep_position)
+    assert sim.pressure_particles.size == int(sim.carries.sum())
+    for _ in range(3):  # the shrunk state steps on: masks, PPE rows and neighbours follow
+        sim.step()
+        assert not health.check(sim)
+    assert np.isfinite(sim.state.pressure).all()
+
+
+def test_the_run_stops_once_more_fluid_than_the_limit_has_gone():
+    sim = build_simulation(case_from_text(TINY_DAM_BREAK))
+    fluid = np.flatnonzero(sim.fluid)
+    sim.state.position[fluid[:3]] = [0.2, 5.0]
+    with pytest.raises(SimulationError, match="3 of .* gone, more than health.escape_limit"):
+        Health(escape_limit=3 / fluid.size * 0.99).check(sim)
+
+
+def test_a_run_that_lost_spray_resumes_from_its_checkpoint(case_file, tmp_path):
+    from particleflow.io.case_file import load_case
+    from particleflow.io.checkpoint import (latest_checkpoint, restore_checkpoint,
+                                            write_checkpoint)
+
+    case = load_case(case_file)
+    sim = build_simulation(case)
+    sim.step()
+    sim.state.position[np.flatnonzero(sim.fluid)[5]] = [0.2, 5.0]
+    Health().check(sim)
+    write_checkpoint(tmp_path, sim)
+    sim.step()
+    resumed = build_simulation(case)
+    restore_checkpoint(resumed, latest_checkpoint(tmp_path)[1])
+    assert resumed.state.count == sim.state.count
+    assert np.array_equal(resumed.removed, sim.removed)
+    resumed.step()
+    assert np.array_equal(resumed.state.position, sim.state.position)
+
+
+def test_the_escaped_count_is_recorded_per_step_and_in_the_manifest(case_file, tmp_path):
+    out = tmp_path / "run"
+    assert run(case_file, out, "time.end=0.01") == 0
+    header = (out / "steps.csv").read_text().splitlines()[0].split(",")
+    assert header[-1] == "escaped"
+    rows = (out / "steps.csv").read_text().splitlines()[1:]
+    assert rows and all(row.split(",")[-1] == "0" for row in rows)
+    assert json.loads((out / "manifest.json").read_text())["escaped_particles"] == 0

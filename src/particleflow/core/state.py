@@ -62,3 +62,13 @@ class ParticleState:
     def is_boundary(self) -> np.ndarray:
         """Wall and dummy particles: the ones that move with the tank."""
         return self.kind != FLUID
+
+    def keep(self, mask: np.ndarray) -> None:
+        """Keep only the particles where ``mask`` holds (every per-particle array, in order)."""
+        for name in PER_PARTICLE:
+            setattr(self, name, np.ascontiguousarray(getattr(self, name)[mask]))
+
+
+#: the per-particle arrays of a state (what :meth:`ParticleState.keep` slices)
+PER_PARTICLE = ("position", "velocity", "kind", "pressure", "number_density", "surface",
+                "reference_position")

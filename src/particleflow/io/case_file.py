@@ -65,7 +65,12 @@ SECTIONS: dict[str, dict[str, Param]] = {
         "on_ppe": Param("stop", "a PPE that did not converge: stop or warn", kind=str,
                         choices=("stop", "warn")),
         "domain_margin": Param(0.5, "fluid further outside the tank than this times its size "
-                                    "is lost", low=0.0, low_open=True),
+                                    "has left the domain", low=0.0, low_open=True),
+        "on_escape": Param("remove", "fluid that left the domain: remove it and go on (up to "
+                                     "escape_limit) or stop", kind=str,
+                           choices=("remove", "stop")),
+        "escape_limit": Param(0.01, "largest share of the fluid that may leave before the run "
+                                    "stops", low=0.0, high=1.0),
         "memory_fraction": Param(0.8, "largest share of the machine's available memory a case "
                                       "may need (its estimate), checked before it is built",
                                  low=0.0, low_open=True, high=100.0),

@@ -37,6 +37,7 @@ def write_checkpoint(run_folder: str | Path, sim, keep: int = 2) -> Path:
     arrays["state.time"] = np.asarray(state.time, dtype=np.float64)
     arrays["state.step"] = np.asarray(state.step, dtype=np.int64)
     arrays["format"] = np.asarray(FORMAT)
+    arrays["state.removed"] = np.asarray(sim.removed, dtype=np.int64)
     if sim.neighbors is not None:
         arrays["neighbors.indptr"] = sim.neighbors.indptr
         arrays["neighbors.indices"] = sim.neighbors.indices
@@ -93,6 +94,9 @@ def check_arrays(sim, arrays: dict[str, np.ndarray]) -> None:
     for name in STATE_FIELDS + ("time", "step"):
         if f"state.{name}" not in arrays:
             raise ValueError(f"the checkpoint has no state.{name}")
+    removed = arrays.get("state.removed", np.zeros(0, dtype=np.int64))
+    if not np.array_equal(removed, sim.removed):
+        raise ValueError("the checkpoint's removed particles differ from the simulation's")
     if arrays["state.kind"].shape != state.kind.shape or not np.array_equal(
             arrays["state.kind"], state.kind):
         raise ValueError("the checkpoint's particles do not match the case (another case, or "
@@ -123,6 +127,16 @@ def check_arrays(sim, arrays: dict[str, np.ndarray]) -> None:
 
 def restore_checkpoint(sim, arrays: dict[str, np.ndarray]) -> None:
     """Put a checkpoint's state into a simulation built from the same case (checked first)."""
+    removed = arrays.get("state.removed")
+    if removed is not None and removed.size:
+        # fluid that left the domain before the checkpoint: take it out of the case as built
+        if (removed.ndim != 1 or removed.dtype.kind not in "iu"
+                or np.any(np.diff(removed.astype(np.int64)) <= 0) or removed[0] < 0
+                or int(removed[-1]) >= sim.state.count
+                or not sim.fluid[removed.astype(np.int64)].all()):
+            raise ValueError("the checkpoint's removed particles are not fluid particles of "
+                             "this case")
+        sim.remove_particles(removed)
     state = sim.state
     check_arrays(sim, arrays)
     for name in STATE_FIELDS:

@@ -28,7 +28,8 @@ from .run_folder import check_folder, prepare_folder, remove_temporaries
 from .snapshots import SnapshotSeries, snapshot_mesh
 
 WARNINGS_SHOWN = 10  # health warnings printed; all are counted in the manifest
-STEP_COLUMNS = ("step", "time", "ms_per_step", "ppe_iterations", "ppe_residual", "surface")
+STEP_COLUMNS = ("step", "time", "ms_per_step", "ppe_iterations", "ppe_residual", "surface",
+                "escaped")
 
 
 @dataclass
@@ -69,6 +70,16 @@ class Progress:
 def _clock(seconds: float) -> str:
     seconds = int(max(seconds, 0))
     return f"{seconds // 3600}:{seconds // 60 % 60:02d}:{seconds % 60:02d}"
+
+
+def _header(path: Path) -> tuple[str, ...]:
+    """The column names of an existing CSV (the default columns if it has none)."""
+    try:
+        with open(path, newline="", encoding="utf-8") as handle:
+            first = next(csv.reader(handle), None)
+    except OSError:
+        first = None
+    return tuple(first) if first else STEP_COLUMNS
 
 
 class _Table:
@@ -240,7 +251,9 @@ def run_case(case: Case, out: str | Path, progress: bool = True, overwrite: bool
     health = Health.from_case(case.values["health"])
     started = time.perf_counter()
     probes = _Table(folder / "probes.csv", ["step", "time"] + names, append=resume)
-    steps = _Table(folder / "steps.csv", STEP_COLUMNS, append=resume)
+    # a run folder written before a column was added keeps its own columns on resume
+    step_columns = _header(folder / "steps.csv") if resume else STEP_COLUMNS
+    steps = _Table(folder / "steps.csv", step_columns, append=resume)
     step_ms = 0.0
 
     def checkpoint() -> None:
@@ -271,9 +284,12 @@ def run_case(case: Case, out: str | Path, progress: bool = True, overwrite: bool
                 state = sim.state
                 probes.row([state.step, repr(state.time)] + [repr(v) for v in sim.probe_values])
                 info = sim.solve_info
-                steps.row([state.step, repr(state.time), f"{step_ms:.3f}",
-                           info.iterations if info else 0,
-                           f"{info.residual:.3e}" if info else "nan", int(state.surface.sum())])
+                row = {"step": state.step, "time": repr(state.time),
+                       "ms_per_step": f"{step_ms:.3f}",
+                       "ppe_iterations": info.iterations if info else 0,
+                       "ppe_residual": f"{info.residual:.3e}" if info else "nan",
+                       "surface": int(state.surface.sum()), "escaped": int(sim.removed.size)}
+                steps.row([row.get(column, "") for column in step_columns])
                 if snapshots and state.step % snapshot_every == 0:
                     snapshots.write(state)
                 now = time.perf_counter()
@@ -308,6 +324,7 @@ def run_case(case: Case, out: str | Path, progress: bool = True, overwrite: bool
         remove_temporaries(folder)
         manifest["status"] = status
         manifest["health_warnings"] = dict(health.warnings)
+        manifest["escaped_particles"] = int(sim.removed.size)
         manifest["steps"] = int(sim.state.step)
         manifest["end_time_reached"] = float(sim.state.time)
         manifest["wall_seconds"] = (manifest.get("wall_seconds", 0.0) if resume else 0.0) \

@@ -1,10 +1,14 @@
 """Checks after every step: non-finite values, particles that left the domain, a PPE that did
 not converge, a time step above the CFL bound of the current velocities.
 
-The first two are hard (the state is lost); the PPE and CFL checks are soft: ``on_ppe`` and
-``on_cfl`` choose between stopping (``"stop"``) and a warning (``"warn"``). A stop raises
-:class:`SimulationError` with the step, the time, the particles and the values; the runner
-then keeps the last good checkpoint and writes the bad state for a look.
+Non-finite values are hard (the state is lost); the PPE and CFL checks are soft: ``on_ppe``
+and ``on_cfl`` choose between stopping (``"stop"``) and a warning (``"warn"``). Fluid that left
+the domain (spray over an open tank's wall) is removed and counted (``on_escape = "remove"``,
+the default, as long-established particle codes do) until more than ``escape_limit`` of the
+fluid has gone, and then stops the run, as ``"stop"`` does at once: a scheme that loses its
+water by the percent has failed. A stop raises :class:`SimulationError` with the step, the
+time, the particles and the values; the runner then keeps the last good checkpoint and writes
+the bad state for a look.
 """
 
 from __future__ import annotations
@@ -36,7 +40,9 @@ class Health:
     ppe_residual: float = 1e-5
     on_ppe: str = "stop"
     domain_margin: float = 0.5
-    warnings: dict[str, int] = field(default_factory=lambda: {"cfl": 0, "ppe": 0})
+    on_escape: str = "remove"
+    escape_limit: float = 0.01
+    warnings: dict[str, int] = field(default_factory=lambda: {"cfl": 0, "ppe": 0, "escape": 0})
     _box: tuple | None = None
 
     @classmethod
@@ -60,14 +66,25 @@ class Health:
                 raise SimulationError(f"{where}: non-finite {name} at "
                                       f"{np.count_nonzero(bad)} particles, "
                                       f"#{np.flatnonzero(bad)[:SHOWN].tolist()}")
+        found = []
         low, high = self._domain(state)
         outside = np.flatnonzero(fluid & ((state.position < low) | (state.position > high))
                                  .any(axis=1))
         if outside.size:
             box = " x ".join(f"[{a:.4g}, {b:.4g}]" for a, b in zip(low, high))
-            raise SimulationError(f"{where}: {outside.size} fluid particles left the domain "
-                                  f"{box} m: {_particles(outside, state.position)}")
-        found = []
+            message = (f"{where}: {outside.size} fluid particles left the domain {box} m: "
+                       f"{_particles(outside, state.position)}")
+            gone = sim.removed.size + outside.size
+            initial = int(fluid.sum()) + sim.removed.size
+            if self.on_escape == "stop" or gone > self.escape_limit * initial:
+                limit = ("" if self.on_escape == "stop" else
+                         f" ({gone} of {initial} fluid particles gone, more than "
+                         f"health.escape_limit = {self.escape_limit:g} of them)")
+                raise SimulationError(message + limit)
+            sim.remove_particles(outside)
+            self.warnings["escape"] += 1
+            found.append(("escape", message + f"; removed ({gone} gone in all)"))
+            state, fluid = sim.state, sim.fluid
         info = sim.solve_info
         if info is not None and info.residual > self.ppe_residual:
             found.append(("ppe", f"{where}: the PPE did not converge: relative residual "
@@ -85,9 +102,10 @@ class Health:
                                  f"dt <= {self.courant * s.spacing / speed[fastest]:.3g} s)"))
         warnings = []
         for kind, message in found:
-            if (self.on_cfl if kind == "cfl" else self.on_ppe) == "stop":
-                raise SimulationError(message)
-            self.warnings[kind] += 1
+            if kind != "escape":
+                if (self.on_cfl if kind == "cfl" else self.on_ppe) == "stop":
+                    raise SimulationError(message)
+                self.warnings[kind] += 1
             warnings.append(message)
         return warnings
 

@@ -36,6 +36,29 @@ class Simulation:
         self.timings: dict[str, float] = {}
         self.probe_values: list[float] = []
         self._reference_constants()
+        #: each particle's index in the case as built; fluid that left the domain and was
+        #: removed (Health's ``on_escape = "remove"``) is listed in ``removed`` by that index
+        self.original_index = np.arange(state.count)
+        self.removed = np.zeros(0, dtype=np.int64)
+        self.refresh_masks()
+
+    def remove_particles(self, indices) -> None:
+        """Take fluid particles out of the simulation for good (spray that left the tank).
+
+        Every per-particle array shrinks; the masks, the PPE's row map and (at the next step)
+        the neighbour lists are rebuilt, and the linear solver rebuilds its hierarchy for the
+        new size. Only fluid may go: walls define the tank."""
+        indices = np.unique(np.asarray(indices, dtype=np.int64))
+        if indices.size == 0:
+            return
+        if indices[0] < 0 or indices[-1] >= self.state.count or not self.fluid[indices].all():
+            raise ValueError("only existing fluid particles can be removed")
+        keep = np.ones(self.state.count, dtype=np.bool_)
+        keep[indices] = False
+        self.removed = np.sort(np.concatenate([self.removed, self.original_index[indices]]))
+        self.original_index = self.original_index[keep]
+        self.state.keep(keep)
+        self.neighbors = None
         self.refresh_masks()
 
     def _reference_constants(self) -> None:
