@@ -109,12 +109,21 @@ def check_arrays(sim, arrays: dict[str, np.ndarray]) -> None:
         if value.dtype.kind == "f" and not np.all(np.isfinite(value)):
             raise ValueError(f"state.{name} holds values that are not finite")
     step, time = arrays["state.step"], arrays["state.time"]
-    if step.shape != () or time.shape != () or not 0 <= int(step) <= sim.steps_total \
+    if step.shape != () or time.shape != () or step.dtype.kind not in "iu" \
+            or time.dtype.kind != "f" or not 0 <= int(step) <= sim.steps_total \
             or not np.isfinite(time) or abs(float(time) - int(step) * sim.settings.dt) > \
             1e-6 * max(1.0, float(time)):
         raise ValueError(f"step {step} at t = {time} s is not a step of this run (0 to "
                          f"{sim.steps_total}, dt = {sim.settings.dt} s)")
-    if "neighbors.indptr" in arrays:
+    lists = [key in arrays for key in ("neighbors.indptr", "neighbors.indices",
+                                       "neighbors.radius")]
+    if any(lists) and not all(lists):
+        raise ValueError("the checkpoint's neighbour lists are incomplete")
+    if all(lists):
+        radius = arrays["neighbors.radius"]
+        if radius.shape != () or radius.dtype.kind != "f" or not np.isfinite(radius) \
+                or float(radius) <= 0.0:
+            raise ValueError("the checkpoint's neighbour radius is not a positive length")
         indptr, indices = arrays["neighbors.indptr"], arrays["neighbors.indices"]
         if (indptr.ndim != 1 or indices.ndim != 1 or indptr.size != state.count + 1
                 or indptr.dtype.kind not in "iu" or indices.dtype.kind not in "iu"

@@ -26,6 +26,34 @@ def _seeded_global_random(seed: int = 20150204):
         np.random.set_state(saved)
 
 
+def _checked_matrix(arrays: dict) -> dict:
+    """A checkpoint's matrix, checked before pyamg sees it (ValueError if it is not a square
+    CSR matrix of finite values with a whole-number age)."""
+    def integer(name):
+        value = arrays.get(name)
+        if value is None or np.ndim(value) != 0 or np.asarray(value).dtype.kind not in "iu":
+            raise ValueError(f"the linear solver's {name} is not a whole number")
+        return int(value)
+
+    keys = ("indptr", "indices", "data", "shape")
+    if any(key not in arrays for key in keys):
+        raise ValueError("the linear solver's matrix is incomplete")
+    indptr, indices, data, shape = (np.asarray(arrays[key]) for key in keys)
+    if shape.shape != (2,) or shape.dtype.kind not in "iu" or shape[0] != shape[1] \
+            or shape[0] < 1:
+        raise ValueError("the linear solver's matrix is not square")
+    n = int(shape[0])
+    if (indptr.shape != (n + 1,) or indptr.dtype.kind not in "iu" or indices.ndim != 1
+            or indices.dtype.kind not in "iu" or data.shape != indices.shape
+            or data.dtype.kind != "f" or int(indptr[0]) != 0 or int(indptr[-1]) != indices.size
+            or np.any(np.diff(indptr.astype(np.int64)) < 0)
+            or (indices.size and (int(indices.min()) < 0 or int(indices.max()) >= n))
+            or not np.all(np.isfinite(data))):
+        raise ValueError("the linear solver's matrix is not a CSR matrix of this size")
+    return {"indptr": indptr, "indices": indices, "data": data, "shape": (n, n),
+            "age": integer("age"), "fresh_iterations": integer("fresh_iterations")}
+
+
 class AmgCG(LinearSolver):
     """Conjugate gradients with one smoothed-aggregation V-cycle as the preconditioner,
     warm-started from the last pressure.
@@ -89,11 +117,11 @@ class AmgCG(LinearSolver):
             return
         import scipy.sparse as sp
 
-        shape = tuple(int(v) for v in arrays["shape"])
-        self._build(sp.csr_matrix((arrays["data"], arrays["indices"], arrays["indptr"]),
-                                  shape=shape))
-        self._age = int(arrays["age"])
-        self._fresh_iterations = int(arrays["fresh_iterations"])
+        matrix = _checked_matrix(arrays)
+        self._build(sp.csr_matrix((matrix["data"], matrix["indices"], matrix["indptr"]),
+                                  shape=matrix["shape"]))
+        self._age = matrix["age"]
+        self._fresh_iterations = matrix["fresh_iterations"]
 
     def _needs_rebuild(self, matrix) -> bool:
         h = self._hierarchy
