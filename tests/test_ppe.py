@@ -66,3 +66,18 @@ def test_a_drop_the_surface_test_missed_gets_zero_pressure():
                                      [0, 0, 1.0, -1.0], [0, 0, -1.0, 1.0]]))
     anchored = np.array([True, False, False, False])
     assert stages._floating(matrix, anchored).tolist() == [False, False, True, True]
+
+
+def test_the_compression_only_density_term_leaves_a_truncated_neighbourhood_alone():
+    # the second row below a free surface has n = 0.99 n0 at rest (its kernel reaches past the
+    # surface): a two-sided density term reads that as expansion and pulls the row down
+    from particleflow.core.interfaces import SourceInputs
+    from particleflow.models.source.mixed import MixedSource
+
+    n0, dt, rho = 10.0, 2e-4, 1000.0
+    number_density = np.array([0.99, 1.0, 1.02]) * n0
+    inputs = SourceInputs(rho, dt, number_density, n0, lambda: np.zeros(3))
+    both = MixedSource(gamma=0.01).rhs(inputs)
+    compression = MixedSource(gamma=0.01, density_error="compression").rhs(inputs)
+    assert both[0] > 0.0 and compression[0] == 0.0
+    assert compression[1] == 0.0 and compression[2] == pytest.approx(both[2])

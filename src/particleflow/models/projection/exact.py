@@ -126,17 +126,18 @@ def normal_matrix_loop(start, column, vector, begin, entries, owner, rows, row_o
 
 
 class ExactProjection(Projection):
-    """A = G_f^T G_f + epsilon A_lap over the free rows (G_f: the gradient's fluid rows and free
-    columns; A_lap: the Laplacian model's PPE matrix), D = -G^T (with the walls' velocity).
+    """A = (1 - epsilon) G_f^T G_f + epsilon A_lap over the free rows (G_f: the gradient's fluid
+    rows and free columns; A_lap: the Laplacian model's PPE matrix), D = -G^T (with the walls'
+    velocity).
 
     Needs a gradient of eq. 4's pair form. With epsilon = 0 the projection is exact; but pressure
     modes the gradient hardly sees (G P ~ 0) then make A nearly singular, and a density source
-    with a part in them (the gamma term of eq. 7) gets unbounded pressures: measured, still water
-    blew up in 15 steps. An epsilon > 0 bounds those modes: the generalised eigenvalues mu of
-    -D G x = mu A x then lie in [0, 1), so no mode is over-corrected and none can alternate
-    (docs/theory.md). The default 1.0 is measured (docs/validation.md, "Choosing epsilon"): 0.1
-    removes the alternation too but doubles the still-water noise; 1.0 keeps still water as
-    calm as the Laplacian PPE, and raw peaks within 3 % of their 10 ms means."""
+    with a part in them (the gamma term of eq. 7) gets unbounded pressures (still water blew up
+    within a few steps). An epsilon > 0 bounds those modes: the generalised eigenvalues of
+    -D G x = mu A x then lie in [0, 1/(1 - epsilon)], so no mode is over-corrected by more than
+    that and none alternates (docs/theory.md). The blend keeps smooth modes exact at every
+    epsilon (an additive G^T G + epsilon A_lap made them 1/(1 + epsilon) too weak); the default
+    and what it measured: docs/validation.md, "The blend" and "Ranking the remedies"."""
 
     name = "exact"
     reference = ("exact projection (Cummins & Rudman, J. Comput. Phys. 152 (1999) 584); MPS: "

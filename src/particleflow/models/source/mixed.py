@@ -1,5 +1,7 @@
 """The mixed source term (Tanaka & Masunaga 2010, as written by Lee et al. 2011; paper eq. 7)."""
 
+import numpy as np
+
 from ...core.interfaces import Source
 from ...core.params import Param
 
@@ -13,10 +15,15 @@ class MixedSource(Source):
 
     name = "mixed"
     reference = "Tanaka & Masunaga 2010; Lee et al., Comput. Methods Appl. Mech. Eng. 200 (2011); eq. 7"
-    params = {"gamma": Param(0.01, "weight of the number-density term", low=0.0, high=1.0)}
+    params = {"gamma": Param(0.01, "weight of the number-density term", low=0.0, high=1.0),
+              "density_error": Param("two-sided", "which n* - n0 the density term corrects: "
+                                     "both signs, or compression only (n* > n0)", kind=str,
+                                     choices=("two-sided", "compression"))}
 
     def rhs(self, inputs):
         divergence_part = inputs.density / inputs.dt * inputs.divergence()
-        density_part = (inputs.density / inputs.dt**2
-                        * (inputs.number_density - inputs.n0) / inputs.n0)
+        error = inputs.number_density - inputs.n0
+        if self.density_error == "compression":
+            error = np.maximum(error, 0.0)
+        density_part = inputs.density / inputs.dt**2 * error / inputs.n0
         return (1.0 - self.gamma) * divergence_part - self.gamma * density_part
