@@ -23,7 +23,6 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from ..core.state import FLUID
 
 
 @nb.njit(cache=True)
@@ -211,7 +210,7 @@ class ExtentProbe(_AxisProbe):
 
     def read(self, simulation) -> float:
         state = simulation.state
-        return float(state.position[state.kind == FLUID, self.axis].max())
+        return float(state.position[state.is_fluid, self.axis].max())
 
 
 class CentroidProbe(_AxisProbe):

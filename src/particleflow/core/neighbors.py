@@ -30,10 +30,6 @@ class Neighbors:
     def of(self, i: int) -> np.ndarray:
         return self.indices[self.indptr[i]:self.indptr[i + 1]]
 
-    @property
-    def pair_count(self) -> int:
-        return int(self.indices.size)
-
 
 @nb.njit(cache=True)
 def _bin(position, radius):

@@ -17,8 +17,6 @@ class Pipeline:
         self._stages: list[tuple[str, Stage]] = []
         for name, stage in stages:
             self.append(name, stage)
-        #: seconds spent in each stage by the last ``run``
-        self.last_seconds: dict[str, float] = {}
 
     @property
     def names(self) -> list[str]:
@@ -61,5 +59,4 @@ class Pipeline:
             start = time.perf_counter()
             stage(simulation)
             seconds[name] = time.perf_counter() - start
-        self.last_seconds = seconds
         return seconds

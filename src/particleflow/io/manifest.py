@@ -8,6 +8,8 @@ import sys
 from datetime import datetime, timezone
 from importlib import metadata
 
+from ..core.state import KIND_NAMES
+
 PACKAGES = ("particleflow", "numpy", "scipy", "numba", "pyamg", "meshio", "pluggy", "matplotlib")
 
 
@@ -35,8 +37,8 @@ def build_manifest(case, simulation, registry) -> dict:
         "component_distributions": providers,
         "case": case.values,
         "case_text": case.text,
-        "particles": {"total": int(state.count), "fluid": int((state.kind == 0).sum()),
-                      "wall": int((state.kind == 1).sum()), "dummy": int((state.kind == 2).sum())},
+        "particles": {"total": int(state.count)} | {
+            name: int((state.kind == code).sum()) for code, name in KIND_NAMES.items()},
         "reference": {"n0": simulation.n0, "lambda": simulation.lam,
                       "surface_vector_norm": simulation.surface_vector_norm},
         "versions": package_versions(),

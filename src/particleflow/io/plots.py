@@ -16,6 +16,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from ..core.state import FLUID
 from .atomic import temporary_sibling
 from .probe_table import read_probes
 from .snapshots import read_index
@@ -98,7 +99,7 @@ def snapshot_figure(panels, spacing: float) -> Figure:
     panel_points = 72.0 * 4.2 * 0.75  # drawn width of one panel, in points
     for ax, (title, mesh) in zip(axes, panels):
         points, kind = mesh.points[:, :2], mesh.point_data["kind"]
-        fluid = kind == 0
+        fluid = kind == FLUID
         span = np.ptp(points[~fluid, 0]) if (~fluid).any() else np.ptp(points[:, 0]) or 1.0
         size = (0.9 * spacing / span * panel_points) ** 2  # marker area in points^2
         ax.scatter(points[~fluid, 0], points[~fluid, 1], s=size, c="0.6", marker="s",

@@ -18,7 +18,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..core.errors import SimulationError
-from ..core.state import FLUID
 
 SHOWN = 5  # particles named in a diagnostic
 
@@ -43,7 +42,6 @@ class Health:
     on_escape: str = "remove"
     escape_limit: float = 0.01
     warnings: dict[str, int] = field(default_factory=lambda: {"cfl": 0, "ppe": 0, "escape": 0})
-    _box: tuple | None = None
 
     @classmethod
     def from_case(cls, table: dict) -> "Health":
@@ -58,7 +56,7 @@ class Health:
         """Raise on a hard failure or a soft one set to stop; return the warnings."""
         state, s = sim.state, sim.settings
         where = f"step {state.step} (t = {state.time:.6g} s)"
-        fluid = state.kind == FLUID
+        fluid = state.is_fluid
         for name in ("position", "velocity", "pressure"):
             values = getattr(state, name)
             bad = ~np.isfinite(values.reshape(state.count, -1)).all(axis=1)
@@ -112,7 +110,7 @@ class Health:
     def _domain(self, state):
         """The tank's current box (its wall and dummy particles), widened by
         ``domain_margin`` times its size on every side."""
-        boundary = state.kind != FLUID
+        boundary = state.is_boundary
         if not boundary.any():
             points = state.reference_position
         else:

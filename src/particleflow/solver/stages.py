@@ -27,11 +27,11 @@ from ..core.errors import SimulationError
 from ..core.interfaces import SourceInputs, SurfaceInputs
 from ..core.loops import number_density, number_density_rate
 from ..core.neighbors import find_neighbors
-from ..core.state import FLUID
 
 
 def move_walls(sim) -> None:
-    state, boundary = sim.state, sim.state.kind != FLUID
+    state = sim.state
+    boundary = state.is_boundary
     t_next = state.time + sim.settings.dt
     position, velocity = sim.motion.rigid_transform(t_next, state.reference_position[boundary])
     state.position[boundary] = position

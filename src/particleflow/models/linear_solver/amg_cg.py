@@ -17,7 +17,7 @@ def _seeded_global_random(seed: int = 20150204):
     from numpy's global generator, so two runs of one case differed from the first step on.
     A fixed seed makes runs repeat to the last bit; the caller's generator state is restored.
     (Bounding the radius by row sums instead, pyamg's "local" weighting, is also repeatable but
-    was measured at 15 instead of 12 CG iterations on the benchmark.)"""
+    needs more iterations: docs/performance.md, "Notes of each speed change".)"""
     saved = np.random.get_state()
     np.random.seed(seed)
     try:
@@ -65,13 +65,12 @@ class AmgCG(LinearSolver):
     the solution (to ``tolerance``) unchanged; only the iteration count moves.
 
     ``cycle = "compiled"`` applies the hierarchy with this package's compiled CG and V-cycle
-    (vcycle.py; the same cycle as pyamg's to round-off, a third of its cost); ``"pyamg"`` uses
-    pyamg's own Python CG and cycle, kept for comparison.
+    (vcycle.py; the same cycle as pyamg's to round-off, and cheaper: docs/performance.md, "A
+    compiled V-cycle"); ``"pyamg"`` uses pyamg's own Python CG and cycle, kept for comparison.
 
-    The default tolerance, 1e-6, is where the warm start pays: the sloshing benchmark needs 3
-    iterations instead of 6 at 1e-8, and coarse sloshing runs at 1e-6, 1e-8 and 1e-10 differ
-    from each other by the same amount, the run's own sensitivity to round-off
-    (docs/performance.md, "A looser PPE tolerance").
+    The default tolerance, 1e-6, is where the warm start pays without changing the physics
+    beyond the run's own sensitivity to round-off (docs/performance.md, "A looser PPE
+    tolerance", gives the iteration counts and the comparison).
     """
 
     name = "amg-cg"

@@ -1,9 +1,9 @@
 """Conjugate gradients with a Jacobi (diagonal) preconditioner, compiled.
 
-The whole iteration runs in one numba function over the CSR arrays: a PPE of 14,000 unknowns
-costs ~0.2 ms per iteration in sparse products, and scipy's loop adds a comparable Python cost
-per iteration on top, which matters once the quasi-compressibility term brings the count down
-to ~20 iterations.
+The whole iteration runs in one numba function over the CSR arrays: scipy's loop adds a Python
+cost per iteration comparable to the sparse products themselves, which matters once the
+quasi-compressibility term brings the count down to a few tens of iterations
+(docs/performance.md).
 """
 
 import time

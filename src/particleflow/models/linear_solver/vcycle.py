@@ -1,10 +1,10 @@
 """A smoothed-aggregation V-cycle compiled over a pyamg hierarchy, and CG preconditioned by it.
 
 pyamg builds the hierarchy (aggregation, prolongation smoothing, Galerkin products); this module
-only applies it. pyamg's own cycle costs about 2 ms on the sloshing PPE (13,000 rows, 12
-non-zeros per row), where its arithmetic is worth about six sparse products (0.12 ms each):
-the rest is Python per level and the residual norms that ``aspreconditioner`` computes on every
-call. Here one numba function runs the whole preconditioned CG, cycles included.
+only applies it. pyamg's own cycle spends most of its time outside its arithmetic (about six
+sparse products' worth): in Python per level and in the residual norms that
+``aspreconditioner`` computes on every call. Here one numba function runs the whole
+preconditioned CG, cycles included (the timings: docs/performance.md, "A compiled V-cycle").
 
 The cycle is pyamg's default for smoothed aggregation: one symmetric Gauss-Seidel sweep
 (forward, then backward) before and after the coarse-grid correction, and a dense
@@ -18,9 +18,8 @@ its own ``n_l + 1`` entries, values local to the level), its non-zeros start at
 restriction ``R_l`` (n_{l+1} x n_l) are stored the same way.
 
 All index arrays are unsigned: numba then knows an index is never negative and drops the
-wrap-around handling it adds to every signed array access; that alone made these loops 1.7-2.3
-times faster (a CSR product 0.18 -> 0.08 ms, a Gauss-Seidel sweep 0.23 -> 0.13 ms on the
-sloshing PPE).
+wrap-around handling it adds to every signed array access (the gain: docs/performance.md,
+"Unsigned indices").
 
 Everything here is serial: Gauss-Seidel is sequential, the sparse products are memory-bound
 (two threads were measured no faster, docs/performance.md), and a cached serial function that
