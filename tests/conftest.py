@@ -1,47 +1,13 @@
-"""Shared helpers: lattices, registries, small cases. Compiled loops are shared by all tests."""
+"""Shared fixtures. The helpers (lattices, registries) live in particleflow.testing, which the
+tests import directly; compiled loops are shared by all tests."""
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
-from particleflow.core.neighbors import find_neighbors
-from particleflow.core.registry import default_registry
-
-REGISTRY = default_registry()
-
-
-def registered(family: str) -> list[str]:
-    """Every name of a family: built-ins and installed plugins, so a plugin is tested by being
-    installed."""
-    return REGISTRY.names(family)
-
-
-def component(family: str, name: str, **params):
-    """A registered model; with no parameters given, its ``example`` (if it has one)."""
-    if not params:
-        params = dict(REGISTRY.get(family, name).example)
-    return REGISTRY.create(family, {"type": name, **params})
-
-
-def lattice(count: int, spacing: float, perturbation: float = 0.0, seed: int = 0) -> np.ndarray:
-    """A count x count square lattice with each point moved by up to ``perturbation`` l0."""
-    index = np.stack(np.meshgrid(np.arange(count), np.arange(count), indexing="ij"), -1)
-    points = index.reshape(-1, 2).astype(np.float64) * spacing
-    rng = np.random.default_rng(seed)
-    return points + perturbation * spacing * rng.uniform(-1.0, 1.0, points.shape)
-
-
-def interior(points: np.ndarray, spacing: float, reach: float) -> np.ndarray:
-    """Points whose neighbourhood of radius ``reach`` lies inside the lattice."""
-    low, high = points.min(axis=0), points.max(axis=0)
-    margin = reach + spacing
-    return np.all((points > low + margin) & (points < high - margin), axis=1)
+from particleflow.testing import REGISTRY
 
 
 @pytest.fixture(scope="session")
 def registry():
     return REGISTRY
-
-
-__all__ = ["REGISTRY", "registered", "component", "lattice", "interior", "find_neighbors"]

@@ -13,7 +13,7 @@ from particleflow.core.lattice import (laplacian_lambda, reference_number_densit
 from particleflow.core.loops import number_density
 from particleflow.core.state import DUMMY, FLUID, WALL
 
-from conftest import REGISTRY, component, find_neighbors, interior, lattice, registered
+from particleflow.testing import REGISTRY, component, find_neighbors, interior, lattice, registered
 
 SPACING = 0.01
 

@@ -18,7 +18,7 @@ from hypothesis import assume, given, settings, strategies as st
 
 from particleflow.core.lattice import reference_number_density
 
-from conftest import component, find_neighbors, interior, lattice, registered
+from particleflow.testing import component, find_neighbors, interior, lattice, registered
 
 FLOOR = 1e-9
 GRADIENT_SLOPE = 30.0

@@ -10,7 +10,7 @@ from particleflow.io.case_file import build_simulation, case_from_text
 from particleflow.solver import stages
 
 from cases import TINY_DAM_BREAK
-from conftest import REGISTRY, registered
+from particleflow.testing import REGISTRY, registered
 
 
 @pytest.fixture(scope="module")

@@ -13,7 +13,7 @@ from particleflow.solver import stages
 from particleflow.solver.simulation import single_threaded_blas
 
 from cases import EXAMPLES, TINY_DAM_BREAK
-from conftest import registered
+from particleflow.testing import registered
 
 #: the paper's tank at 20 mm, resonant and twice the paper's amplitude: violent within 3 s
 VIOLENT = ["case.spacing=0.02", "geometry.tank.height=0.5", "geometry.tank.fill_depth=0.24",

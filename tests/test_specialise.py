@@ -13,7 +13,7 @@ from particleflow.core.templates import scalar_pair_sum, weight_term
 from particleflow.core.neighbors import find_neighbors
 from particleflow.core.specialise import specialise
 
-from conftest import component, lattice
+from particleflow.testing import component, lattice
 
 
 def test_specialised_loop_matches_the_template_for_every_kernel():

@@ -12,7 +12,7 @@ import numpy as np
 from particleflow.analysis.lattice_stiffness import softest_mode
 from particleflow.models.gradient.wendland_pair import pair_weight_on_arrays
 
-from conftest import component
+from particleflow.testing import component
 
 
 def test_eq4_with_the_paper_kernel_has_a_buckling_mode_at_the_zig_zag():

@@ -11,7 +11,7 @@ from particleflow.core.state import FLUID
 from particleflow.io.case_file import build_simulation, case_from_text
 
 from cases import COARSE_TANK
-from conftest import component
+from particleflow.testing import component
 
 A, OMEGA = 0.02, 5.39
 

@@ -11,7 +11,7 @@ import scipy.sparse as sp
 from particleflow.models.linear_solver.amg_cg import _seeded_global_random
 from particleflow.models.linear_solver.vcycle import flatten, vcycle, vcycle_cg
 
-from conftest import REGISTRY
+from particleflow.testing import REGISTRY
 
 
 def poisson(n):

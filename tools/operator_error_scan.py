@@ -6,15 +6,10 @@ Prints, per kernel and operator, max error / (perturbation x field scale) over 4
 lattices; tests/test_operators.py bounds these ratios (GRADIENT_SLOPE, LAPLACIAN_SLOPE).
 """
 
-import sys
-from pathlib import Path
-
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-
-from conftest import component, find_neighbors, interior, lattice, registered  # noqa: E402
-from particleflow.core.lattice import reference_number_density  # noqa: E402
+from particleflow.core.lattice import reference_number_density
+from particleflow.testing import component, find_neighbors, interior, lattice, registered
 
 
 def main(samples: int = 40, spacing: float = 0.01) -> None:

@@ -10,7 +10,7 @@ as the paper writes it) and of the `wendland-pair` gradient, at several radii.
 from __future__ import annotations
 
 from particleflow.analysis.lattice_stiffness import softest_mode
-from particleflow.core.registry import default_registry
+from particleflow.registry import default_registry
 from particleflow.models.gradient.wendland_pair import pair_weight_on_arrays
 
 

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from particleflow.analysis.projection_growth import prepare, projection_spectrum, where
-from particleflow.core.registry import default_registry
+from particleflow.registry import default_registry
 from particleflow.io.case_file import build_simulation, case_from_text, load_case
 from particleflow.io.checkpoint import checkpoints, read_checkpoint, restore_checkpoint
 from particleflow.solver.simulation import single_threaded_blas

@@ -59,7 +59,7 @@ def _study(args) -> int:
 
 def _plugins(args) -> int:
     from .core.params import REQUIRED
-    from .core.registry import default_registry
+    from .registry import default_registry
 
     registry = default_registry()
     for family, entries in registry.families.items():

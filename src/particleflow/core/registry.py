@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import difflib
 from dataclasses import dataclass
-from functools import lru_cache
 from typing import Any
 
 import pluggy
@@ -24,12 +23,17 @@ class Entry:
 class Registry:
     """Every registered component, by family and name, with the distribution that provided it."""
 
-    def __init__(self, load_entry_points: bool = True):
+    def __init__(self, builtins=(), load_entry_points: bool = True,
+                 builtin_distribution: str = "built-in"):
+        """``builtins``: modules that implement the hook themselves (the package's models,
+        registered from above core: core imports nothing of the layers built on it), listed
+        as from ``builtin_distribution``; then, with ``load_entry_points``, every installed
+        plugin."""
+        self.builtin_distribution = builtin_distribution
         self.plugin_manager = pluggy.PluginManager(hookspecs.PROJECT)
         self.plugin_manager.add_hookspecs(hookspecs)
-        from .. import models  # the built-ins use the same hook as any plugin
-
-        self.plugin_manager.register(models, name="particleflow.models")
+        for module in builtins:
+            self.plugin_manager.register(module, name=module.__name__)
         if load_entry_points:
             self.plugin_manager.load_setuptools_entrypoints(hookspecs.PROJECT)
         self.families: dict[str, dict[str, Entry]] = {family: {} for family in FAMILIES}
@@ -39,9 +43,7 @@ class Registry:
         for registered, dist in self.plugin_manager.list_plugin_distinfo():
             if registered is plugin:
                 return f"{dist.metadata['name']} {dist.version}"
-        from .. import __version__
-
-        return f"particleflow {__version__}"
+        return self.builtin_distribution
 
     def _collect(self) -> None:
         for impl in self.plugin_manager.hook.particleflow_components.get_hookimpls():
@@ -88,8 +90,3 @@ class Registry:
         cls = self.get(family, table["type"], f"{path}.type")
         return cls.from_table(table, path)
 
-
-@lru_cache(maxsize=1)
-def default_registry() -> Registry:
-    """The process-wide registry: built-ins plus every installed plugin."""
-    return Registry()

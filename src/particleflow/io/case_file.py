@@ -20,7 +20,8 @@ import numpy as np
 from ..core.errors import CaseError
 from ..core.interfaces import FAMILIES
 from ..core.params import REQUIRED, Param, check_folder_name, check_table, join, suggest
-from ..core.registry import Registry, default_registry
+from ..core.registry import Registry
+from ..registry import default_registry
 from ..core.toml_input import parse_toml, read_text
 
 SECTIONS: dict[str, dict[str, Param]] = {

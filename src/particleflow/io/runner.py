@@ -15,7 +15,7 @@ from pathlib import Path
 
 import meshio
 
-from ..core.registry import default_registry
+from ..registry import default_registry
 from ..solver.health import Health
 from ..solver.simulation import single_threaded_blas
 from .atomic import temporary_sibling, write_atomic

@@ -29,15 +29,9 @@ from pathlib import Path
 
 from ..core.errors import CaseError
 from ..io.atomic import write_atomic
+from .folders import FAILED, FINISHED, PENDING, case_folder
 from .spec import Study, StudyCase, values_fingerprint
 from .table import write_table
-
-FINISHED, FAILED, PENDING, SKIPPED = "finished", "failed", "pending", "skipped"
-
-
-def case_folder(out: Path, case: StudyCase) -> Path:
-    return Path(out) / "cases" / case.id
-
 
 def finished_before(folder: Path, case: StudyCase) -> bool:
     """A finished run of exactly this case is already in its folder: judged by what the run's

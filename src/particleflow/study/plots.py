@@ -12,7 +12,7 @@ from ..analysis.run_metrics import moving_mean
 from ..io.atomic import write_atomic
 from ..io.plots import save_figure
 from ..io.probe_table import read_probes
-from .execute import FINISHED, case_folder
+from .folders import FINISHED, case_folder
 from .spec import Study, value_label
 from .table import metric_columns
 

@@ -1,0 +1,46 @@
+"""Helpers for testing components against their family's contract: the registry's names,
+models built with their example parameters, and regular or perturbed lattices.
+
+Used by the project's tests and tools (tools/operator_error_scan.py), and open to a plugin
+author who wants to test a model the same way.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .core.neighbors import find_neighbors
+from .registry import default_registry
+
+REGISTRY = default_registry()
+
+
+def registered(family: str) -> list[str]:
+    """Every name of a family: built-ins and installed plugins, so a plugin is tested by being
+    installed."""
+    return REGISTRY.names(family)
+
+
+def component(family: str, name: str, **params):
+    """A registered model; with no parameters given, its ``example`` (if it has one)."""
+    if not params:
+        params = dict(REGISTRY.get(family, name).example)
+    return REGISTRY.create(family, {"type": name, **params})
+
+
+def lattice(count: int, spacing: float, perturbation: float = 0.0, seed: int = 0) -> np.ndarray:
+    """A count x count square lattice with each point moved by up to ``perturbation`` l0."""
+    index = np.stack(np.meshgrid(np.arange(count), np.arange(count), indexing="ij"), -1)
+    points = index.reshape(-1, 2).astype(np.float64) * spacing
+    rng = np.random.default_rng(seed)
+    return points + perturbation * spacing * rng.uniform(-1.0, 1.0, points.shape)
+
+
+def interior(points: np.ndarray, spacing: float, reach: float) -> np.ndarray:
+    """Points whose neighbourhood of radius ``reach`` lies inside the lattice."""
+    low, high = points.min(axis=0), points.max(axis=0)
+    margin = reach + spacing
+    return np.all((points > low + margin) & (points < high - margin), axis=1)
+
+
+__all__ = ["REGISTRY", "registered", "component", "lattice", "interior", "find_neighbors"]
