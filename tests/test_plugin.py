@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from particleflow.core.registry import Registry
 from particleflow.io.case_file import case_from_text
@@ -48,3 +49,45 @@ def test_a_case_runs_with_the_plugin_kernel(tmp_path):
     front = read_probes(result.folder)["front"]
     assert np.isfinite(front).all() and front[-1] > front[0]
     assert result.simulation.kernel.name == "wendland"
+
+
+def test_a_plugin_stage_placed_by_name_runs(tmp_path):
+    import json
+
+    base = ["time.end=0.05", "output.snapshots=false", "output.plots=false"]
+    text = TINY_DAM_BREAK + '\n[[stages]]\nname = "settling-damping"\nafter = "correction"\n' \
+        'until = 1.0\nrate = 200.0\n'
+    damped = run_case(case_from_text(text, base), tmp_path / "damped", progress=False)
+    plain = run_case(case_from_text(TINY_DAM_BREAK, base), tmp_path / "plain", progress=False)
+    names = damped.simulation.pipeline.names
+    assert names[names.index("correction") + 1] == "settling-damping"
+    manifest = json.loads((damped.folder / "manifest.json").read_text())
+    assert "settling-damping" in manifest["stages"]
+    speed = {k: np.abs(r.simulation.state.velocity[r.simulation.fluid]).max()
+             for k, r in (("damped", damped), ("plain", plain))}
+    assert speed["damped"] < 0.5 * speed["plain"]
+
+
+@pytest.mark.parametrize("table, path", [
+    ('name = "no-such-stage"\nafter = "correction"', "stages.0.name"),
+    ('name = "settling-damping"\nafter = "no-such-anchor"', "stages.0.after"),
+    ('name = "settling-damping"\nafter = "correction"\nbefore = "shift"', "stages.0"),
+    ('name = "settling-damping"\nafter = "correction"\nrate = -1.0', "stages.0.rate"),
+])
+def test_a_bad_stage_entry_names_its_field(table, path):
+    from particleflow.core.errors import CaseError
+
+    with pytest.raises(CaseError) as caught:
+        case_from_text(TINY_DAM_BREAK + "\n[[stages]]\n" + table + "\n")
+    assert caught.value.path == path
+    if path.endswith("name") or path.endswith("after"):
+        assert "known:" in caught.value.message
+
+
+def test_a_plugin_stage_may_replace_a_stage():
+    from particleflow.io.case_file import build_simulation
+
+    case = case_from_text(TINY_DAM_BREAK + '\n[[stages]]\nname = "settling-damping"\n'
+                                           'replace = "shift"\n')
+    names = build_simulation(case).pipeline.names
+    assert "shift" not in names and names[-1] == "settling-damping"

@@ -62,7 +62,9 @@ def _plugins(args) -> int:
     from .registry import default_registry
 
     registry = default_registry()
-    for family, entries in registry.families.items():
+    groups = dict(registry.families)
+    groups["stages (placed with [[stages]])"] = registry.stages
+    for family, entries in groups.items():
         print(f"{family}:")
         for name in sorted(entries):
             entry = entries[name]

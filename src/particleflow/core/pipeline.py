@@ -7,9 +7,32 @@ by name, so a user or a plugin can change one part of the scheme and keep the re
 from __future__ import annotations
 
 import time
-from typing import Callable
+from typing import Any, Callable, ClassVar
+
+from .params import Param, check_table
 
 Stage = Callable[[object], None]
+
+
+class PluginStage:
+    """A stage a plugin registers (hook ``particleflow_stages``): a ``name``, its ``params``
+    (name -> :class:`Param`, validated like a component's), a ``reference``, and
+    ``__call__(simulation)``, run once per time step where the case file places it."""
+
+    name: ClassVar[str] = ""
+    params: ClassVar[dict[str, Param]] = {}
+    reference: ClassVar[str] = ""
+
+    def __init__(self, where: str = "", **values: Any):
+        self.parameters = check_table(values, self.params, where or f"stages.{self.name}")
+        for key, value in self.parameters.items():
+            setattr(self, key, value)
+
+    def __call__(self, simulation) -> None:
+        raise NotImplementedError
+
+    def describe(self) -> dict[str, Any]:
+        return {"name": self.name, **self.parameters}
 
 
 class Pipeline:
@@ -36,8 +59,12 @@ class Pipeline:
         self._check_new(name)
         self._stages.append((name, stage))
 
-    def replace(self, name: str, stage: Stage) -> None:
-        self._stages[self._index(name)] = (name, stage)
+    def replace(self, name: str, stage: Stage, new_name: str | None = None) -> None:
+        """Put ``stage`` in the place of stage ``name`` (under ``new_name`` if given)."""
+        index = self._index(name)
+        if new_name is not None and new_name != name:
+            self._check_new(new_name)
+        self._stages[index] = (new_name or name, stage)
 
     def insert_before(self, anchor: str, name: str, stage: Stage) -> None:
         self._check_new(name)

@@ -37,6 +37,8 @@ class Registry:
         if load_entry_points:
             self.plugin_manager.load_setuptools_entrypoints(hookspecs.PROJECT)
         self.families: dict[str, dict[str, Entry]] = {family: {} for family in FAMILIES}
+        #: stages plugins add to the time step, by name
+        self.stages: dict[str, Entry] = {}
         self._collect()
 
     def _distribution_of(self, plugin) -> str:
@@ -50,6 +52,21 @@ class Registry:
             distribution = self._distribution_of(impl.plugin)
             for cls in impl.function() or ():
                 self.add(cls, distribution)
+        for impl in self.plugin_manager.hook.particleflow_stages.get_hookimpls():
+            distribution = self._distribution_of(impl.plugin)
+            for cls in impl.function() or ():
+                self.add_stage(cls, distribution)
+
+    def add_stage(self, cls, distribution: str = "local") -> None:
+        from .pipeline import PluginStage
+
+        if not (isinstance(cls, type) and issubclass(cls, PluginStage)) or not cls.name:
+            raise TypeError(f"{cls!r} must be a named subclass of PluginStage")
+        known = self.stages.get(cls.name)
+        if known is not None and known.cls is not cls:
+            raise TypeError(f"stage {cls.name!r} is registered twice: by {known.distribution} "
+                            f"and {distribution}")
+        self.stages[cls.name] = Entry(cls, distribution)
 
     def add(self, cls: type[Component], distribution: str = "local") -> None:
         family = getattr(cls, "family", None)

@@ -21,6 +21,7 @@ from ..core.errors import CaseError
 from ..core.interfaces import FAMILIES
 from ..core.params import REQUIRED, Param, check_folder_name, check_table, join, suggest
 from ..core.registry import Registry
+from ..solver.stage_table import build_pipeline, check_stages
 from ..registry import default_registry
 from ..core.toml_input import parse_toml, read_text
 
@@ -150,7 +151,7 @@ PROBES = {
         "axis": Param(0, "0 for x, 1 for y (tank frame)", kind=int, low=0, high=1),
     },
 }
-TOP_LEVEL = list(SECTIONS) + ["geometry", "motion", "components", "probes"]
+TOP_LEVEL = list(SECTIONS) + ["geometry", "motion", "components", "probes", "stages"]
 
 
 @dataclass
@@ -284,6 +285,7 @@ def validate(raw: dict, registry: Registry | None = None) -> Case:
     values["components"] = {family: c.describe() for family, c in components.items()
                             if family != "motion"}
     values["probes"] = _probes(raw.get("probes", []), values)
+    values["stages"] = check_stages(raw.get("stages", []), registry)
     return Case(values, components=components)
 
 
@@ -555,4 +557,5 @@ def build_simulation(case: Case, registry: Registry | None = None):
             probes.append(CentroidProbe(probe["name"], probe["axis"]))
         else:
             probes.append(ExtentProbe(probe["name"], probe["axis"]))
-    return Simulation(state, components, settings, probes)
+    pipeline = build_pipeline(v.get("stages", []), registry or default_registry())
+    return Simulation(state, components, settings, probes, pipeline)

@@ -37,6 +37,7 @@ def build_manifest(case, simulation, registry) -> dict:
         "component_distributions": providers,
         "case": case.values,
         "case_text": case.text,
+        "stages": list(simulation.pipeline.names),
         "particles": {"total": int(state.count)} | {
             name: int((state.kind == code).sum()) for code, name in KIND_NAMES.items()},
         "reference": {"n0": simulation.n0, "lambda": simulation.lam,

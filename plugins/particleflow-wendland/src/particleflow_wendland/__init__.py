@@ -97,3 +97,10 @@ class QuinticSplineKernel(Kernel):
 @hookimpl
 def particleflow_components():
     return [WendlandKernel, QuinticSplineKernel]
+
+
+@hookimpl
+def particleflow_stages():
+    from .settling import SettlingDamping
+
+    return [SettlingDamping]
