@@ -7,3 +7,17 @@ simulation that runs it), ``io`` (case files in, run folders out) and ``cli``.
 """
 
 __version__ = "0.1.0"
+
+#: the Python API (particleflow/api.py, docs/api.md), imported on first use so that
+#: ``import particleflow`` stays light for the command line
+API = ("Case", "load_case", "case_from_dict", "with_overrides", "build_simulation", "advance",
+       "run", "read_probes", "read_snapshots", "read_manifest")
+__all__ = ["__version__", *API]
+
+
+def __getattr__(name):
+    if name in API:
+        from . import api
+
+        return getattr(api, name)
+    raise AttributeError(f"module 'particleflow' has no attribute {name!r}")
