@@ -1,22 +1,14 @@
-"""The table tools behind docs/studies.md: the numbers they print are the docs' numbers, so
-their arithmetic and their merging rules are checked here on hand-made study tables."""
+"""The study tables behind docs/studies.md (``particleflow table``): the numbers they print are
+the docs' numbers, so their arithmetic and their merging rules are checked here on hand-made
+study tables."""
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
-import pytest
+from particleflow.cli import main
 
-TOOLS = Path(__file__).resolve().parents[1] / "tools"
 HEADER = "id,kind,status,geometry.tank.baffles.h_over_d,geometry.tank.baffles.w_over_L,peak_P1_Pa,roof_hit,error\n"
-
-
-def _tool(name: str):
-    spec = importlib.util.spec_from_file_location(name, TOOLS / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def _table(path: Path, lines: list[str]) -> str:
@@ -33,20 +25,25 @@ def test_sweep_table_fractions_merging_and_missing_cells(tmp_path, capsys):
     second = _table(tmp_path / "b.csv", [
         "h_over_d=0.2_w_over_L=0.2,grid,finished,0.2,0.2,1500.0,True,",
         "h_over_d=0.2_w_over_L=0.1,grid,finished,0.2,0.1,9999.0,False,"])
-    _tool("sweep_table").main([first, second, "peak_P1_Pa", "--fraction"])
+    assert main(["table", "sweep", first, second, "peak_P1_Pa", "--fraction"]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert lines[0] == "| h_over_d \\ w_over_L | 0.1 | 0.2 |"
     # the first table's finished case wins; the second fills the first's pending one
     assert lines[2] == "| 0.2 | 0.50 | 0.75 |"
     assert lines[3] == "| 0.4 | - | - |"
-    _tool("sweep_table").main([first, second, "roof_hit"])
+    assert main(["table", "sweep", first, second, "roof_hit"]) == 0
     assert "| 0.2 | no | yes |" in capsys.readouterr().out
 
 
-def test_sweep_table_refuses_a_fraction_without_a_base(tmp_path):
+def test_sweep_table_refuses_a_fraction_without_a_base(tmp_path, capsys):
     table = _table(tmp_path / "a.csv", ["h_over_d=0.2_w_over_L=0.1,grid,finished,0.2,0.1,1.0,False,"])
-    with pytest.raises(SystemExit, match="base"):
-        _tool("sweep_table").main([table, "peak_P1_Pa", "--fraction"])
+    assert main(["table", "sweep", table, "peak_P1_Pa", "--fraction"]) == 2
+    assert "--fraction: needs a finished base case" in capsys.readouterr().err
+
+
+def test_a_missing_table_is_a_one_line_error(tmp_path, capsys):
+    assert main(["table", "sweep", str(tmp_path / "none.csv"), "peak_P1_Pa"]) == 2
+    assert "cannot make the table" in capsys.readouterr().err
 
 
 def test_fraction_table_takes_the_reference_from_another_table(tmp_path, capsys):
@@ -54,11 +51,11 @@ def test_fraction_table_takes_the_reference_from_another_table(tmp_path, capsys)
         "h_over_d=0.8_w_over_L=0.1,case,finished,0.8,0.1,1200.0,False,",
         "h_over_d=0.6_w_over_L=0.3,case,failed,0.6,0.3,,,boom"])
     resolution = _table(tmp_path / "resolution.csv", ["spacing=0.004,resolution,finished,,,3000.0,True,"])
-    _tool("fraction_table").main([
-        "peak_P1_Pa",
+    assert main([
+        "table", "fraction", "peak_P1_Pa",
         "--row", "narrow", fine, "h_over_d=0.8_w_over_L=0.1", f"{resolution}:spacing=0.004",
         "--row", "wide", fine, "h_over_d=0.6_w_over_L=0.3", f"{resolution}:spacing=0.004",
-        "--row", "self", resolution, "spacing=0.004", "spacing=0.004"])
+        "--row", "self", resolution, "spacing=0.004", "spacing=0.004"]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert lines[2] == "| narrow | 1200 | 0.40 |"
     assert lines[3] == "| wide | - | - |"

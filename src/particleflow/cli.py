@@ -1,4 +1,4 @@
-"""The command line: ``particleflow run | plot | study | plugins``."""
+"""The command line: ``particleflow run | plot | study | table | plugins``."""
 
 from __future__ import annotations
 
@@ -57,6 +57,19 @@ def _study(args) -> int:
     return 1 if result.failed else 0
 
 
+def _table(args) -> int:
+    from .study.report import fraction_rows, sweep_matrix
+
+    try:
+        if args.shape == "sweep":
+            print(sweep_matrix(args.tables, args.metric, args.fraction))
+        else:
+            print(fraction_rows(args.metrics, [tuple(row) for row in args.row]))
+    except (OSError, KeyError, ValueError) as error:
+        raise CaseError("TABLE", f"cannot make the table: {error}") from None
+    return 0
+
+
 def _plugins(args) -> int:
     from .core.params import REQUIRED
     from .registry import default_registry
@@ -105,6 +118,21 @@ def parser() -> argparse.ArgumentParser:
     study.add_argument("--report", action="store_true",
                        help="run nothing: table and plots from the cases finished so far")
     study.set_defaults(handler=_study)
+    table = commands.add_parser("table", help="study results as the markdown tables the docs "
+                                              "quote (docs/studies.md)")
+    shapes = table.add_subparsers(dest="shape", required=True)
+    sweep = shapes.add_parser("sweep", help="a two-parameter grid's metric as a matrix; several "
+                                            "tables of one grid are merged, the first wins")
+    sweep.add_argument("tables", nargs="+", help="a study's results.csv (or several)")
+    sweep.add_argument("metric", help="a column, e.g. peak_P1_Pa")
+    sweep.add_argument("--fraction", action="store_true", help="divide by the base case's")
+    fraction = shapes.add_parser("fraction", help="chosen cases, each metric and its fraction "
+                                                  "of a reference case")
+    fraction.add_argument("metrics", nargs="+", help="columns, e.g. peak_P1_Pa peak_P3_Pa")
+    fraction.add_argument("--row", nargs=4, action="append", required=True,
+                          metavar=("LABEL", "TABLE", "ID", "REFERENCE"),
+                          help="REFERENCE: an id in TABLE, or OTHER_TABLE:ID")
+    table.set_defaults(handler=_table)
     plugins = commands.add_parser("plugins", help="list every registered component")
     plugins.set_defaults(handler=_plugins)
     return top
