@@ -91,3 +91,14 @@ def test_a_plugin_stage_may_replace_a_stage():
                                            'replace = "shift"\n')
     names = build_simulation(case).pipeline.names
     assert "shift" not in names and names[-1] == "settling-damping"
+
+
+def test_a_plugin_probe_type_works_in_a_case_file(tmp_path):
+    text = TINY_DAM_BREAK + '\n[[probes]]\ntype = "kinetic-energy"\nname = "energy"\n'
+    result = run_case(case_from_text(text, ["time.end=0.05", "output.snapshots=false",
+                                            "output.plots=false"]), tmp_path, progress=False)
+    energy = read_probes(result.folder)["energy"]
+    assert energy[0] == 0.0 and np.all(np.diff(energy[:20]) > 0)  # the column starts to fall
+    sim = result.simulation
+    u = sim.state.velocity[sim.fluid]
+    assert energy[-1] == pytest.approx(0.5 * 1000.0 * 0.0146**2 * (u * u).sum())

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 import pytest
 
@@ -101,11 +103,11 @@ def _gauges(sim, *names):
 
 @pytest.mark.parametrize("x", [0.004, 0.4, 0.796])
 def test_elevation_gauge_reads_the_still_water_depth_at_walls_and_inside(coarse_sloshing, x):
-    from particleflow.cases.probes import ElevationProbe
+    from particleflow.probes.elevation import ElevationProbe
 
     sim = build_simulation(coarse_sloshing)
     depth = coarse_sloshing.values["geometry"]["tank"]["fill_depth"]
-    gauge = ElevationProbe("g", x, coarse_sloshing.spacing)
+    gauge = ElevationProbe({"name": "g", "x": x, "support": 3.0}, coarse_sloshing.values)
     assert gauge.read(sim) == pytest.approx(depth, abs=0.15 * coarse_sloshing.spacing)
 
 
@@ -127,10 +129,12 @@ def test_a_splashed_particle_moves_the_runup_gauge_but_not_the_elevation_gauge(c
 def test_the_wave_gauge_reads_no_higher_than_the_roof(coarse_sloshing):
     # the kernel sum counts the roof's particles as solid, so without the ceiling water
     # pressed against the roof read as a surface above it (0.509 m under a 0.496 m roof)
-    from particleflow.cases.probes import ElevationProbe
+    from particleflow.probes.elevation import ElevationProbe
 
     sim = build_simulation(coarse_sloshing)
     (surface,) = _gauges(sim, "right_surface")
     assert surface.ceiling == coarse_sloshing.values["geometry"]["tank"]["height"]
-    low_roof = ElevationProbe("g", 0.4, coarse_sloshing.spacing, ceiling=0.2)
+    values = copy.deepcopy(coarse_sloshing.values)
+    values["geometry"]["tank"]["height"] = 0.2
+    low_roof = ElevationProbe({"name": "g", "x": 0.4, "support": 3.0}, values)
     assert low_roof.read(sim) == 0.2

@@ -76,6 +76,7 @@ def _plugins(args) -> int:
 
     registry = default_registry()
     groups = dict(registry.families)
+    groups["probes (listed with [[probes]])"] = registry.probes
     groups["stages (placed with [[stages]])"] = registry.stages
     for family, entries in groups.items():
         print(f"{family}:")

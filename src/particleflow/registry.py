@@ -13,6 +13,7 @@ from .core.registry import Registry
 
 @lru_cache(maxsize=1)
 def default_registry() -> Registry:
-    from . import __version__, models
+    from . import __version__, models, probes
 
-    return Registry(builtins=[models], builtin_distribution=f"particleflow {__version__}")
+    return Registry(builtins=[models, probes],
+                    builtin_distribution=f"particleflow {__version__}")

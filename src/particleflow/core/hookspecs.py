@@ -26,6 +26,12 @@ def particleflow_components():
 
 
 @hookspec
+def particleflow_probes():
+    """Return an iterable of :class:`particleflow.core.probe.Probe` subclasses, each with its
+    ``kind`` (the case file's ``[[probes]] type``)."""
+
+
+@hookspec
 def particleflow_stages():
     """Return an iterable of :class:`particleflow.core.pipeline.PluginStage` subclasses: stages
     of the time step a case file places by name (``[[stages]]``, docs/case-files.md)."""

@@ -20,6 +20,15 @@ class Entry:
     distribution: str
 
 
+def _add_named(known: dict, what: str, cls, base: type, name: str, distribution: str) -> None:
+    if not (isinstance(cls, type) and issubclass(cls, base)) or not name:
+        raise TypeError(f"{cls!r} must be a named subclass of {base.__name__}")
+    if name in known and known[name].cls is not cls:
+        raise TypeError(f"{what} {name!r} is registered twice: by {known[name].distribution} "
+                        f"and {distribution}")
+    known[name] = Entry(cls, distribution)
+
+
 class Registry:
     """Every registered component, by family and name, with the distribution that provided it."""
 
@@ -37,8 +46,9 @@ class Registry:
         if load_entry_points:
             self.plugin_manager.load_setuptools_entrypoints(hookspecs.PROJECT)
         self.families: dict[str, dict[str, Entry]] = {family: {} for family in FAMILIES}
-        #: stages plugins add to the time step, by name
+        #: stages plugins add to the time step, and probe types, by name
         self.stages: dict[str, Entry] = {}
+        self.probes: dict[str, Entry] = {}
         self._collect()
 
     def _distribution_of(self, plugin) -> str:
@@ -56,17 +66,22 @@ class Registry:
             distribution = self._distribution_of(impl.plugin)
             for cls in impl.function() or ():
                 self.add_stage(cls, distribution)
+        for impl in self.plugin_manager.hook.particleflow_probes.get_hookimpls():
+            distribution = self._distribution_of(impl.plugin)
+            for cls in impl.function() or ():
+                self.add_probe(cls, distribution)
 
     def add_stage(self, cls, distribution: str = "local") -> None:
         from .pipeline import PluginStage
 
-        if not (isinstance(cls, type) and issubclass(cls, PluginStage)) or not cls.name:
-            raise TypeError(f"{cls!r} must be a named subclass of PluginStage")
-        known = self.stages.get(cls.name)
-        if known is not None and known.cls is not cls:
-            raise TypeError(f"stage {cls.name!r} is registered twice: by {known.distribution} "
-                            f"and {distribution}")
-        self.stages[cls.name] = Entry(cls, distribution)
+        _add_named(self.stages, "stage", cls, PluginStage, cls.name if isinstance(cls, type)
+                   else "", distribution)
+
+    def add_probe(self, cls, distribution: str = "local") -> None:
+        from .probe import Probe
+
+        _add_named(self.probes, "probe type", cls, Probe, cls.kind if isinstance(cls, type)
+                   else "", distribution)
 
     def add(self, cls: type[Component], distribution: str = "local") -> None:
         family = getattr(cls, "family", None)

@@ -118,39 +118,6 @@ BLOCK = {
     "size": Param(REQUIRED, "width and height", kind=list, length=2, low=0.0, low_open=True,
                   unit="m"),
 }
-PROBES = {
-    "pressure": {
-        "name": Param(REQUIRED, "column name in probes.csv", kind=str),
-        "type": Param("pressure", "probe type", kind=str),
-        "position": Param(REQUIRED, "point in the tank frame at t = 0", kind=list, length=2,
-                          unit="m"),
-        "radius": Param(2.1, "averaging radius, in l0", low=0.0, low_open=True, high=10.0),
-    },
-    "elevation": {
-        "name": Param(REQUIRED, "column name in probes.csv", kind=str),
-        "type": Param("elevation", "probe type", kind=str),
-        "x": Param(REQUIRED, "gauge position across the tank, tank frame", unit="m"),
-        "support": Param(3.0, "radius of the kernel sum that finds the surface, in l0",
-                         low=2.0, high=10.0),
-    },
-    "runup": {
-        "name": Param(REQUIRED, "column name in probes.csv", kind=str),
-        "type": Param("runup", "probe type", kind=str),
-        "x": Param(REQUIRED, "gauge position across the tank, tank frame", unit="m"),
-        "window": Param(2.0, "width of the column searched, in l0", low=0.0, low_open=True,
-                        high=20.0),
-    },
-    "extent": {
-        "name": Param(REQUIRED, "column name in probes.csv", kind=str),
-        "type": Param("extent", "probe type", kind=str),
-        "axis": Param(0, "0 for x, 1 for y", kind=int, low=0, high=1),
-    },
-    "centroid": {
-        "name": Param(REQUIRED, "column name in probes.csv", kind=str),
-        "type": Param("centroid", "probe type", kind=str),
-        "axis": Param(0, "0 for x, 1 for y (tank frame)", kind=int, low=0, high=1),
-    },
-}
 TOP_LEVEL = list(SECTIONS) + ["geometry", "motion", "components", "probes", "stages"]
 
 
@@ -284,7 +251,7 @@ def validate(raw: dict, registry: Registry | None = None) -> Case:
     values["motion"] = components["motion"].describe()
     values["components"] = {family: c.describe() for family, c in components.items()
                             if family != "motion"}
-    values["probes"] = _probes(raw.get("probes", []), values)
+    values["probes"] = _probes(raw.get("probes", []), values, registry)
     values["stages"] = check_stages(raw.get("stages", []), registry)
     return Case(values, components=components)
 
@@ -422,20 +389,20 @@ def _components(raw: dict, registry: Registry, preset: str = "default") -> dict:
     return components
 
 
-def _probes(raw: Any, values: dict) -> list[dict]:
+def _probes(raw: Any, values: dict, registry: Registry) -> list[dict]:
     if not isinstance(raw, list):
         raise CaseError("probes", "expected a list of tables ([[probes]])")
     out, names = [], set()
-    tank = values["geometry"]["tank"]
     for k, probe in enumerate(raw):
         where = f"probes.{k}"
         if not isinstance(probe, dict):
             raise CaseError(where, f"got {probe!r}; expected a table")
         kind = probe.get("type", "pressure")
-        if not isinstance(kind, str) or kind not in PROBES:
+        if not isinstance(kind, str) or kind not in registry.probes:
             raise CaseError(f"{where}.type", f"{kind!r} is not a probe type; known: "
-                                             f"{', '.join(PROBES)}")
-        probe = check_table(probe, PROBES[kind], where)
+                                             f"{', '.join(sorted(registry.probes))}")
+        cls = registry.probes[kind].cls
+        probe = check_table(probe, cls.schema(), where)
         # a column of probes.csv: an identifier (no comma or newline to break a row, nothing
         # the table reader would rename), and not one of the table's own columns
         if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]{0,63}", probe["name"]) \
@@ -446,14 +413,8 @@ def _probes(raw: Any, values: dict) -> list[dict]:
         if probe["name"] in names:
             raise CaseError(f"{where}.name", f"{probe['name']!r} is used by another probe")
         names.add(probe["name"])
-        if kind == "pressure":
-            for d, (x, top) in enumerate(zip(probe["position"], (tank["width"], tank["height"]))):
-                if not -1e-9 <= x <= top + 1e-9:
-                    raise CaseError(f"{where}.position[{d}]", f"{x!r} m is outside the tank "
-                                                              f"[0, {top}]")
-        if kind in ("elevation", "runup") and not -1e-9 <= probe["x"] <= tank["width"] + 1e-9:
-            raise CaseError(f"{where}.x", f"{probe['x']!r} m is outside the tank "
-                                          f"[0, {tank['width']}]")
+        probe["type"] = kind
+        cls.check(probe, values, where)
         out.append(probe)
     return out
 
@@ -520,8 +481,6 @@ def check_memory(values: dict, layers: int) -> None:
 def build_simulation(case: Case, registry: Registry | None = None):
     """The simulation a validated case describes, with components of its own."""
     from ..cases.layout import layout
-    from ..cases.probes import (CentroidProbe, ElevationProbe, ExtentProbe, PressureProbe,
-                                RunUpProbe)
     from ..core.state import ParticleState
     from ..solver.settings import Settings
     from ..solver.simulation import Simulation
@@ -541,21 +500,7 @@ def build_simulation(case: Case, registry: Registry | None = None):
         clamp_negative_pressure=v["scheme"]["clamp_negative_pressure"],
         neighbor_skin=v["scheme"]["neighbor_skin"] * spacing,
         compressibility=v["scheme"]["compressibility"])
-    probes = []
-    for probe in v["probes"]:
-        if probe["type"] == "pressure":
-            probes.append(PressureProbe(probe["name"], probe["position"],
-                                        probe["radius"] * spacing))
-        elif probe["type"] == "elevation":
-            tank = v["geometry"]["tank"]
-            probes.append(ElevationProbe(probe["name"], probe["x"], spacing, probe["support"],
-                                         tank["height"] if tank["roof"] else np.inf))
-        elif probe["type"] == "runup":
-            probes.append(RunUpProbe(probe["name"], probe["x"], probe["window"] * spacing,
-                                     spacing))
-        elif probe["type"] == "centroid":
-            probes.append(CentroidProbe(probe["name"], probe["axis"]))
-        else:
-            probes.append(ExtentProbe(probe["name"], probe["axis"]))
-    pipeline = build_pipeline(v.get("stages", []), registry or default_registry())
+    registry = registry or default_registry()
+    probes = [registry.probes[probe["type"]].cls(probe, v) for probe in v["probes"]]
+    pipeline = build_pipeline(v.get("stages", []), registry)
     return Simulation(state, components, settings, probes, pipeline)

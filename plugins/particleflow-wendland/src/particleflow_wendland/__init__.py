@@ -100,6 +100,13 @@ def particleflow_components():
 
 
 @hookimpl
+def particleflow_probes():
+    from .energy import KineticEnergyProbe
+
+    return [KineticEnergyProbe]
+
+
+@hookimpl
 def particleflow_stages():
     from .settling import SettlingDamping
 

@@ -1,0 +1,44 @@
+"""``pressure``: the pressure at a point, averaged over the pressure-carrying particles (fluid
+and wall) within ``radius`` of it with the linear weight 1 - r/radius. The weights are
+symmetric in the offset, so a pressure field that is linear in space is read exactly from a
+symmetric neighbourhood; free-surface particles (P = 0) take part like any other. The point is
+given in the tank frame at t = 0 and moves with the tank."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..core.params import REQUIRED, Param
+from ..core.probe import Probe, inside_tank
+from .loops import weighted_average
+
+
+class PressureProbe(Probe):
+    kind = "pressure"
+    reference = "wall-pressure probe: linear-weight average of the carriers within radius"
+    params = {
+        "position": Param(REQUIRED, "point in the tank frame at t = 0", kind=list, length=2,
+                          unit="m"),
+        "radius": Param(2.1, "averaging radius, in l0", low=0.0, low_open=True, high=10.0),
+    }
+
+    def __init__(self, table, values):
+        super().__init__(table, values)
+        self.position = np.asarray(table["position"], dtype=np.float64)
+        self.radius = table["radius"] * values["case"]["spacing"]
+
+    @classmethod
+    def check(cls, table, values, where):
+        tank = values["geometry"]["tank"]
+        for d, (x, top) in enumerate(zip(table["position"], (tank["width"], tank["height"]))):
+            inside_tank(x, top, f"{where}.position[{d}]")
+
+    def point(self, simulation) -> np.ndarray:
+        """Where the probe is now: its tank-frame point carried by the tank's motion."""
+        here, _ = simulation.motion.rigid_transform(simulation.state.time, self.position[None, :])
+        return here[0]
+
+    def read(self, simulation) -> float:
+        state = simulation.state
+        return float(weighted_average(state.position, state.pressure, simulation.carries,
+                                      self.point(simulation), self.radius))
