@@ -147,3 +147,14 @@ def test_the_escaped_count_is_recorded_per_step_and_in_the_manifest(case_file, t
     rows = (out / "steps.csv").read_text().splitlines()[1:]
     assert rows and all(row.split(",")[-1] == "0" for row in rows)
     assert json.loads((out / "manifest.json").read_text())["escaped_particles"] == 0
+
+
+def test_the_health_options_have_one_definition():
+    import dataclasses
+
+    from particleflow.io.case_file import SECTIONS
+    from particleflow.solver.health import HEALTH_PARAMS
+
+    fields = {f.name: f.default for f in dataclasses.fields(Health) if f.name != "warnings"}
+    assert fields == {name: param.default for name, param in HEALTH_PARAMS.items()}
+    assert all(SECTIONS["health"][name] is param for name, param in HEALTH_PARAMS.items())

@@ -21,6 +21,7 @@ from ..core.errors import CaseError
 from ..core.interfaces import FAMILIES
 from ..core.params import REQUIRED, Param, check_folder_name, check_table, join, suggest
 from ..core.registry import Registry
+from ..solver.health import HEALTH_PARAMS
 from ..solver.stage_table import build_pipeline, check_stages
 from ..registry import default_registry
 from ..core.toml_input import parse_toml, read_text
@@ -58,21 +59,9 @@ SECTIONS: dict[str, dict[str, Param]] = {
         "compressibility": Param(0.0, "quasi-compressibility alpha of the PPE (0: incompressible)",
                                  low=0.0, high=1.0e-3, unit="1/Pa"),
     },
+    # the run's checks are the health module's; the memory check is made here, before a build
     "health": {
-        "courant": Param(0.2, "largest |u| dt / l0 of the fluid", low=0.0, low_open=True),
-        "on_cfl": Param("warn", "a time step above the CFL bound: stop or warn", kind=str,
-                        choices=("stop", "warn")),
-        "ppe_residual": Param(1e-5, "largest relative residual of a converged PPE", low=0.0,
-                              low_open=True),
-        "on_ppe": Param("stop", "a PPE that did not converge: stop or warn", kind=str,
-                        choices=("stop", "warn")),
-        "domain_margin": Param(0.5, "fluid further outside the tank than this times its size "
-                                    "has left the domain", low=0.0, low_open=True),
-        "on_escape": Param("remove", "fluid that left the domain: remove it and go on (up to "
-                                     "escape_limit) or stop", kind=str,
-                           choices=("remove", "stop")),
-        "escape_limit": Param(0.01, "largest share of the fluid that may leave before the run "
-                                    "stops", low=0.0, high=1.0),
+        **HEALTH_PARAMS,
         "memory_fraction": Param(0.8, "largest share of the machine's available memory a case "
                                       "may need (its estimate), checked before it is built",
                                  low=0.0, low_open=True, high=100.0),

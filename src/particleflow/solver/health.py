@@ -18,8 +18,26 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..core.errors import SimulationError
+from ..core.params import Param
 
 SHOWN = 5  # particles named in a diagnostic
+
+#: the case file's ``[health]`` options for the checks below (their one definition)
+HEALTH_PARAMS = {
+    "courant": Param(0.2, "largest |u| dt / l0 of the fluid", low=0.0, low_open=True),
+    "on_cfl": Param("warn", "a time step above the CFL bound: stop or warn", kind=str,
+                    choices=("stop", "warn")),
+    "ppe_residual": Param(1e-5, "largest relative residual of a converged PPE", low=0.0,
+                          low_open=True),
+    "on_ppe": Param("stop", "a PPE that did not converge: stop or warn", kind=str,
+                    choices=("stop", "warn")),
+    "domain_margin": Param(0.5, "fluid further outside the tank than this times its size has "
+                                "left the domain", low=0.0, low_open=True),
+    "on_escape": Param("remove", "fluid that left the domain: remove it and go on (up to "
+                                 "escape_limit) or stop", kind=str, choices=("remove", "stop")),
+    "escape_limit": Param(0.01, "largest share of the fluid that may leave before the run "
+                                "stops", low=0.0, high=1.0),
+}
 
 
 def _particles(indices, position, values=None, unit="") -> str:
@@ -34,13 +52,13 @@ def _particles(indices, position, values=None, unit="") -> str:
 
 @dataclass
 class Health:
-    courant: float = 0.2
-    on_cfl: str = "warn"
-    ppe_residual: float = 1e-5
-    on_ppe: str = "stop"
-    domain_margin: float = 0.5
-    on_escape: str = "remove"
-    escape_limit: float = 0.01
+    courant: float = HEALTH_PARAMS["courant"].default
+    on_cfl: str = HEALTH_PARAMS["on_cfl"].default
+    ppe_residual: float = HEALTH_PARAMS["ppe_residual"].default
+    on_ppe: str = HEALTH_PARAMS["on_ppe"].default
+    domain_margin: float = HEALTH_PARAMS["domain_margin"].default
+    on_escape: str = HEALTH_PARAMS["on_escape"].default
+    escape_limit: float = HEALTH_PARAMS["escape_limit"].default
     warnings: dict[str, int] = field(default_factory=lambda: {"cfl": 0, "ppe": 0, "escape": 0})
 
     @classmethod
