@@ -142,3 +142,50 @@ def test_a_full_disk_stops_the_run_cleanly_and_the_resume_goes_on(tmp_path, monk
     monkeypatch.setattr(snapshots.SnapshotSeries, "write", real_write)
     resume_run(folder, progress=False)
     assert (folder / "probes.csv").read_bytes() == (whole / "probes.csv").read_bytes()
+
+
+def test_the_run_folder_reads_a_run_and_names_its_layout(tmp_path):
+    from particleflow.io.case_file import case_from_text
+    from particleflow.io.run_folder import RunFolder
+    from particleflow.io.runner import run_case
+
+    from cases import TINY_DAM_BREAK
+
+    result = run_case(case_from_text(TINY_DAM_BREAK, ["time.end=0.05", "output.plots=true"]),
+                      tmp_path / "run", progress=False)
+    run = RunFolder(result.folder)
+    assert run.exists() and run.manifest()["status"] == "finished"
+    assert run.probes()["time"][-1] == pytest.approx(0.05)
+    assert run.steps()["step"][-1] == 100 and "escaped" in run.steps()
+    assert [t for t, _ in run.snapshots()] == pytest.approx([0.0, 0.05])
+    assert all(path.is_file() for _, path in run.snapshots())
+    assert run.plot("pressure").is_file() and run.checkpoints_dir == run.path / "checkpoints"
+
+
+def test_the_run_folder_reads_a_folder_an_older_version_wrote(tmp_path):
+    import json
+
+    from particleflow.io.run_folder import RunFolder
+
+    # a manifest without the later keys (stages, escaped_particles), steps.csv without the
+    # escaped column: read as they are
+    (tmp_path / "manifest.json").write_text(json.dumps(
+        {"status": "finished", "case": {"case": {"name": "old"}}, "case_text": ""}))
+    (tmp_path / "steps.csv").write_text(
+        "step,time,ms_per_step,ppe_iterations,ppe_residual,surface\n1,0.001,2.0,3,1e-9,10\n")
+    (tmp_path / "probes.csv").write_text("step,time,P1\n0,0.0,0.0\n1,0.001,12.5\n")
+    run = RunFolder(tmp_path)
+    assert run.manifest().get("escaped_particles", 0) == 0
+    assert "escaped" not in run.steps() and run.steps()["surface"][0] == 10
+    assert run.probes()["P1"].tolist() == [0.0, 12.5] and run.snapshots() == []
+
+
+@pytest.mark.parametrize("content", [None, "{not json", "[1, 2]", '{"status": "finished"}'])
+def test_a_folder_that_is_not_a_run_is_refused_clearly(tmp_path, content):
+    from particleflow.core.errors import CaseError
+    from particleflow.io.run_folder import RunFolder
+
+    if content is not None:
+        (tmp_path / "manifest.json").write_text(content)
+    with pytest.raises(CaseError, match="holds no readable run"):
+        RunFolder(tmp_path).manifest()

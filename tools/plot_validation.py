@@ -21,7 +21,6 @@ runs differing only by round-off are the same physics.
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import numpy as np
@@ -30,12 +29,13 @@ from matplotlib.figure import Figure
 
 from particleflow.analysis.run_metrics import moving_mean
 from particleflow.io.probe_table import read_probes
+from particleflow.io.run_folder import RunFolder
 
 DATA = Path(__file__).resolve().parents[1] / "docs" / "data"
 
 
 def _manifest(folder: Path) -> dict:
-    return json.loads((Path(folder) / "manifest.json").read_text())
+    return RunFolder(folder).manifest()
 
 
 def _save(figure: Figure, out: str) -> None:

@@ -14,15 +14,15 @@ growth factor per step 1 - (1 - gamma) mu of the largest, and where its mode liv
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import numpy as np
 
 from particleflow.analysis.projection_growth import prepare, projection_spectrum, where
-from particleflow.registry import default_registry
 from particleflow.io.case_file import build_simulation, case_from_text, load_case
 from particleflow.io.checkpoint import checkpoints, read_checkpoint, restore_checkpoint
+from particleflow.io.run_folder import RunFolder
+from particleflow.registry import default_registry
 from particleflow.solver.simulation import single_threaded_blas
 
 
@@ -30,7 +30,7 @@ def _simulation(args, projection: str):
     extra = list(args.set) + [f"components.projection.type={projection}"]
     if args.run:
         folder = Path(args.run)
-        manifest = json.loads((folder / "manifest.json").read_text())
+        manifest = RunFolder(folder).manifest()
         sim = build_simulation(case_from_text(manifest["case_text"],
                                               manifest.get("overrides", []) + extra))
         found = {int(p.stem.split("_")[1]): p for p in checkpoints(folder)}

@@ -14,7 +14,6 @@ tests/test_api.py runs that page's code.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +21,7 @@ import numpy as np
 from .io.case_file import Case, build_simulation, case_from_text, load_case, override_mapping
 from .io.probe_table import read_probes
 from .io.runner import RunResult, run_case
-from .io.snapshots import read_index
+from .io.run_folder import RunFolder
 from .io.toml_output import dumps
 
 __all__ = ["Case", "load_case", "case_from_dict", "with_overrides", "build_simulation",
@@ -75,11 +74,11 @@ def read_snapshots(folder: str | Path) -> list[tuple[float, dict[str, np.ndarray
     dimensions), ``velocity``, ``pressure``, ``number_density``, ``kind``, ``surface``."""
     import meshio
 
-    folder = Path(folder)
-    dim = len(read_manifest(folder)["case"]["fluid"]["gravity"])  # one g component per axis
+    run = RunFolder(folder)
+    dim = len(run.manifest()["case"]["fluid"]["gravity"])  # one g component per axis
     out = []
-    for time, name in read_index(folder):
-        mesh = meshio.read(folder / name)
+    for time, path in run.snapshots():
+        mesh = meshio.read(path)
         arrays = {"position": np.asarray(mesh.points[:, :dim])}
         for key, value in mesh.point_data.items():
             arrays[key] = np.asarray(value[:, :dim] if key == "velocity" else value)
@@ -89,4 +88,4 @@ def read_snapshots(folder: str | Path) -> list[tuple[float, dict[str, np.ndarray
 
 def read_manifest(folder: str | Path) -> dict:
     """A run folder's manifest.json: what ran, with which models, and how it ended."""
-    return json.loads((Path(folder) / "manifest.json").read_text())
+    return RunFolder(folder).manifest()

@@ -8,12 +8,11 @@ that noise as much as the impact. ``smooth = 0`` keeps the raw per-step values.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 
-from ..io.probe_table import read_probes
+from ..io.run_folder import RunFolder
 
 
 def moving_mean(time: np.ndarray, values: np.ndarray, seconds: float) -> np.ndarray:
@@ -24,11 +23,6 @@ def moving_mean(time: np.ndarray, values: np.ndarray, seconds: float) -> np.ndar
     return np.convolve(values, np.ones(steps) / steps, "same")
 
 
-def _steps_table(folder: Path) -> dict[str, np.ndarray]:
-    data = np.genfromtxt(folder / "steps.csv", delimiter=",", names=True)
-    return {name: np.atleast_1d(data[name]) for name in data.dtype.names}
-
-
 def run_metrics(folder: str | Path, after: float = 0.0, smooth: float = 0.0) -> dict:
     """Peak pressure per pressure probe (Pa), largest elevation per gauge (m), whether the
     liquid reached a closed roof, mean PPE iterations, median ms per step and wall time.
@@ -37,10 +31,11 @@ def run_metrics(folder: str | Path, after: float = 0.0, smooth: float = 0.0) -> 
     reports the top particle's centre plus l0/2, and a particle touching the roof's first wall
     row sits one spacing below it.
     """
-    folder = Path(folder)
-    manifest = json.loads((folder / "manifest.json").read_text())
+    run = RunFolder(folder)
+    folder = run.path
+    manifest = run.manifest()
     case = manifest["case"]
-    probes = read_probes(folder)
+    probes = run.probes()
     keep = probes["time"] >= after
     if not keep.any():
         raise ValueError(f"{folder}: no probe sample at or after t = {after} s "
@@ -66,7 +61,7 @@ def run_metrics(folder: str | Path, after: float = 0.0, smooth: float = 0.0) -> 
         if tank and tank.get("roof"):
             metrics["roof_hit"] = bool(max(elevations) >= tank["height"]
                                        - 0.5 * case["case"]["spacing"])
-    steps = _steps_table(folder)
+    steps = run.steps()
     if steps["step"].size:
         metrics["mean_ppe_iterations"] = float(np.mean(steps["ppe_iterations"]))
         metrics["ms_per_step"] = float(np.median(steps["ms_per_step"]))

@@ -7,7 +7,6 @@ object API (no pyplot global state) and written atomically into ``plots/``.
 
 from __future__ import annotations
 
-import json
 import os
 from pathlib import Path
 
@@ -18,8 +17,8 @@ from matplotlib.figure import Figure
 
 from ..core.state import FLUID
 from .atomic import temporary_sibling
+from .run_folder import RunFolder
 from .probe_table import read_probes
-from .snapshots import read_index
 
 SNAPSHOT_PANELS = 6
 
@@ -48,7 +47,7 @@ def pressure_histories(folder: Path, manifest: dict, table: dict) -> Path | None
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("t (s)")
     axes[0].set_title(f"{manifest['case']['case']['name']}: pressure at the probes")
-    return save_figure(figure, folder / "plots" / "pressure.png")
+    return save_figure(figure, RunFolder(folder).plot("pressure"))
 
 
 def elevation_histories(folder: Path, manifest: dict, table: dict) -> Path | None:
@@ -68,11 +67,11 @@ def elevation_histories(folder: Path, manifest: dict, table: dict) -> Path | Non
     ax.set_ylabel("elevation in the tank frame (m)")
     ax.legend(loc="upper right", fontsize=8)
     ax.grid(alpha=0.3)
-    return save_figure(figure, folder / "plots" / "elevation.png")
+    return save_figure(figure, RunFolder(folder).plot("elevation"))
 
 
 def snapshot_index(folder: Path) -> list[tuple[float, Path]]:
-    return [(t, folder / name) for t, name in read_index(folder)]
+    return RunFolder(folder).snapshots()
 
 
 def chosen_snapshots(entries, times) -> list[tuple[float, Path]]:
@@ -127,17 +126,17 @@ def particle_snapshots(folder: Path, manifest: dict, times=()) -> Path | None:
         return None
     panels = [(f"t = {t:.3f} s", meshio.read(path)) for t, path in picked]
     figure = snapshot_figure(panels, manifest["case"]["case"]["spacing"])
-    return save_figure(figure, folder / "plots" / "snapshots.png")
+    return save_figure(figure, RunFolder(folder).plot("snapshots"))
 
 
 def plot_run(folder: str | Path, times=None) -> list[Path]:
     """Draw every plot the run folder has data for; returns the files written."""
-    folder = Path(folder)
-    manifest_path = folder / "manifest.json"
-    if not manifest_path.exists():
+    run = RunFolder(folder)
+    folder = run.path
+    if not run.exists():
         raise FileNotFoundError(f"{folder} holds no run (no manifest.json)")
-    manifest = json.loads(manifest_path.read_text())
-    (folder / "plots").mkdir(exist_ok=True)
+    manifest = run.manifest()
+    run.plots_dir.mkdir(exist_ok=True)
     table = read_probes(folder)
     if times is None:
         times = manifest["case"]["output"].get("plot_times", [])

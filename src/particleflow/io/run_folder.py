@@ -107,3 +107,68 @@ def prepare_folder(out: str | Path, overwrite: bool = False, resume: bool = Fals
         raise CaseError("--out", f"cannot make the folder {out}: {error.strerror or error}") \
             from None
     return out
+
+
+def clock(seconds: float) -> str:
+    """A duration as h:mm:ss (the progress lines of runs and studies)."""
+    seconds = int(round(seconds))
+    return f"{seconds // 3600}:{seconds // 60 % 60:02d}:{seconds % 60:02d}"
+
+
+class RunFolder:
+    """One run's folder: where each part of it lives, and the one way to read it back (the
+    runner writes through the same paths). Older folders read as they are: a table with fewer
+    columns gives fewer arrays, a manifest without a newer key gives ``manifest().get``'s
+    default."""
+
+    def __init__(self, path: str | Path):
+        self.path = Path(path)
+
+    manifest_path = property(lambda self: self.path / "manifest.json")
+    probes_path = property(lambda self: self.path / "probes.csv")
+    steps_path = property(lambda self: self.path / "steps.csv")
+    index_path = property(lambda self: self.path / "snapshots.pvd")
+    failed_state_path = property(lambda self: self.path / "failed_state.vtu")
+    snapshots_dir = property(lambda self: self.path / "snapshots")
+    checkpoints_dir = property(lambda self: self.path / "checkpoints")
+    plots_dir = property(lambda self: self.path / "plots")
+
+    def exists(self) -> bool:
+        return is_run_folder(self.path)
+
+    def manifest(self) -> dict:
+        """manifest.json; a CaseError if the folder holds no readable run."""
+        import json
+
+        try:
+            manifest = json.loads(self.manifest_path.read_text())
+        except (OSError, ValueError) as error:
+            raise CaseError("RUNDIR", f"{self.path} holds no readable run (manifest.json: "
+                                      f"{getattr(error, 'strerror', None) or error})") from None
+        if not isinstance(manifest, dict) or "case" not in manifest:
+            raise CaseError("RUNDIR", f"{self.path} holds no readable run (manifest.json has "
+                                      f"no case)")
+        return manifest
+
+    def probes(self) -> dict:
+        """probes.csv as arrays by column (step, time, one per probe)."""
+        from .probe_table import read_columns
+
+        return read_columns(self.probes_path)
+
+    def steps(self) -> dict:
+        """steps.csv as arrays by column (ms per step, PPE iterations, ...)."""
+        from .probe_table import read_columns
+
+        return read_columns(self.steps_path)
+
+    def snapshots(self) -> list[tuple[float, Path]]:
+        """(time, file) of every snapshot the index lists."""
+        from .snapshots import read_index
+
+        return [(time, self.path / name) for time, name in read_index(self.path)]
+
+    def plot(self, name: str) -> Path:
+        """Where the run's plot ``name`` (pressure, elevation, snapshots) is drawn."""
+        return self.plots_dir / f"{name}.png"
+

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import os
 import signal
 import sys
@@ -24,7 +23,7 @@ from .manifest import build_manifest, dumps
 from .plots import plot_run
 from .probe_table import read_probes  # noqa: F401  (re-exported: the run folder's reader)
 from .checkpoint import latest_checkpoint, restore_checkpoint, write_checkpoint
-from .run_folder import check_folder, prepare_folder, remove_temporaries
+from .run_folder import RunFolder, check_folder, clock, prepare_folder, remove_temporaries
 from .snapshots import SnapshotSeries, snapshot_mesh
 
 WARNINGS_SHOWN = 10  # health warnings printed; all are counted in the manifest
@@ -63,13 +62,8 @@ class Progress:
         iters = sim.solve_info.iterations if sim.solve_info else 0
         self.stream.write(
             f"step {sim.state.step:>8d}/{self.total}  t = {sim.state.time:.4f} s  "
-            f"{step_ms:7.1f} ms/step  PPE {iters:3d} it  left {_clock(left)}\n")
+            f"{step_ms:7.1f} ms/step  PPE {iters:3d} it  left {clock(left)}\n")
         self.stream.flush()
-
-
-def _clock(seconds: float) -> str:
-    seconds = int(max(seconds, 0))
-    return f"{seconds // 3600}:{seconds // 60 % 60:02d}:{seconds % 60:02d}"
 
 
 def _header(path: Path) -> tuple[str, ...]:
@@ -178,9 +172,9 @@ def resume_run(folder: str | Path, progress: bool = True, stream=None,
 
     folder = Path(folder)
     try:
-        manifest = json.loads((folder / "manifest.json").read_text())
+        manifest = RunFolder(folder).manifest()
         text, previous = manifest["case_text"], manifest.get("overrides", {})
-    except (OSError, ValueError, KeyError, TypeError):
+    except (CaseError, KeyError, TypeError):
         raise CaseError("--resume", f"{folder} holds no readable run (manifest.json)") from None
     added = override_mapping(overrides)
     for path in added:
@@ -216,6 +210,7 @@ def run_case(case: Case, out: str | Path, progress: bool = True, overwrite: bool
         stream.write(f"{state.count:,} particles ({int(sim.fluid.sum()):,} fluid), about "
                      f"{estimate / 1e6:,.0f} MB; {sim.steps_total:,} steps\n")
     folder = prepare_folder(Path(out), overwrite=overwrite, resume=resume)
+    run_folder = RunFolder(folder)
     output = case.values["output"]
     names = [p.name for p in sim.probes]
     if resume:
@@ -228,18 +223,18 @@ def run_case(case: Case, out: str | Path, progress: bool = True, overwrite: bool
             restore_checkpoint(sim, arrays)
         except (ValueError, KeyError) as error:
             raise CaseError("--resume", f"{path}: {error}") from None
-        manifest = json.loads((folder / "manifest.json").read_text())
+        manifest = run_folder.manifest()
         manifest.setdefault("resumed", []).append(
             {"from_step": int(sim.state.step), "checkpoint": path.name,
              "overrides": dict(resume_overrides or {})})
         # what runs from here on: the case with every override given so far
         manifest["overrides"], manifest["case"] = case.overrides, case.values
-        for table in ("probes.csv", "steps.csv"):
-            _keep_rows_up_to(folder / table, sim.state.step)
+        for table in (run_folder.probes_path, run_folder.steps_path):
+            _keep_rows_up_to(table, sim.state.step)
     else:
         manifest = build_manifest(case, sim, registry)
     manifest["status"] = "running"
-    write_atomic(folder / "manifest.json", dumps(manifest))
+    write_atomic(run_folder.manifest_path, dumps(manifest))
     snapshots = None
     if output["snapshots"]:
         snapshots = SnapshotSeries(folder, resume_at=sim.state.time if resume else None)
@@ -250,10 +245,10 @@ def run_case(case: Case, out: str | Path, progress: bool = True, overwrite: bool
     meter = Progress(sim.steps_total, output["progress_every"] if progress else 0.0, stream)
     health = Health.from_case(case.values["health"])
     started = time.perf_counter()
-    probes = _Table(folder / "probes.csv", ["step", "time"] + names, append=resume)
+    probes = _Table(run_folder.probes_path, ["step", "time"] + names, append=resume)
     # a run folder written before a column was added keeps its own columns on resume
-    step_columns = _header(folder / "steps.csv") if resume else STEP_COLUMNS
-    steps = _Table(folder / "steps.csv", step_columns, append=resume)
+    step_columns = _header(run_folder.steps_path) if resume else STEP_COLUMNS
+    steps = _Table(run_folder.steps_path, step_columns, append=resume)
     step_ms = 0.0
 
     def checkpoint() -> None:
@@ -330,10 +325,10 @@ def run_case(case: Case, out: str | Path, progress: bool = True, overwrite: bool
         manifest["wall_seconds"] = (manifest.get("wall_seconds", 0.0) if resume else 0.0) \
             + time.perf_counter() - started
         try:
-            write_atomic(folder / "manifest.json", dumps(manifest))
+            write_atomic(run_folder.manifest_path, dumps(manifest))
         except OSError:
             try:  # a full disk has no room for a second copy: overwrite the old one in place
-                (folder / "manifest.json").write_text(dumps(manifest))
+                run_folder.manifest_path.write_text(dumps(manifest))
             except OSError:
                 pass  # nothing can be written; the error raised says why
     if progress:

@@ -29,6 +29,7 @@ from pathlib import Path
 
 from ..core.errors import CaseError
 from ..io.atomic import write_atomic
+from ..io.run_folder import RunFolder, clock
 from .folders import FAILED, FINISHED, PENDING, case_folder
 from .spec import Study, StudyCase, values_fingerprint
 from .table import write_table
@@ -38,8 +39,8 @@ def finished_before(folder: Path, case: StudyCase) -> bool:
     manifest says it ran, not by what the study asked for, since a worker with other code
     (another version, other defaults) may have validated the same overrides differently."""
     try:
-        manifest = json.loads((folder / "manifest.json").read_text())
-    except (OSError, ValueError):
+        manifest = RunFolder(folder).manifest()
+    except CaseError:
         return False
     return (manifest.get("status") == FINISHED
             and values_fingerprint(manifest.get("case", {})) == case.fingerprint)
@@ -88,8 +89,8 @@ def _resumable(folder: Path, fingerprint: str) -> bool:
     from ..io.checkpoint import checkpoints
 
     try:
-        manifest = json.loads((folder / "manifest.json").read_text())
-    except (OSError, ValueError):
+        manifest = RunFolder(folder).manifest()
+    except CaseError:
         return False
     return (manifest.get("status") in ("running", "interrupted")
             and values_fingerprint(manifest.get("case", {})) == fingerprint
@@ -106,11 +107,6 @@ class StudyResult:
     @property
     def failed(self) -> list[str]:
         return [i for i, row in self.rows.items() if row["status"] == FAILED]
-
-
-def _clock(seconds: float) -> str:
-    seconds = int(round(seconds))
-    return f"{seconds // 3600}:{seconds // 60 % 60:02d}:{seconds % 60:02d}"
 
 
 def _client(scheduler: str | None, workers: int | None, timeout: str = "30s"):
@@ -242,7 +238,7 @@ def _report(client, study, result, pending, elapsed, stream) -> None:
         running = 0
     left = ""
     if ended:  # cases end at the cluster's rate, so the rate so far sets the time left
-        left = f", about {_clock(elapsed / ended * len(pending))} left"
+        left = f", about {clock(elapsed / ended * len(pending))} left"
     print(f"study {study.name}: {ended + len(result.skipped)}/{len(study.cases)} done "
           f"({failed} failed), {running} running, {len(pending) - running} queued; "
-          f"{_clock(elapsed)} elapsed{left}", file=stream, flush=True)
+          f"{clock(elapsed)} elapsed{left}", file=stream, flush=True)
