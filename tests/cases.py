@@ -2,33 +2,12 @@
 
 from pathlib import Path
 
+from particleflow import testing
+
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
-TINY_DAM_BREAK = """
-[case]
-name = "tiny_dam_break"
-spacing = 0.0146
-[time]
-dt = 5.0e-4
-end = 0.5
-[geometry.tank]
-width = 0.584
-height = 0.438
-[[geometry.blocks]]
-origin = [0.0, 0.0]
-size = [0.146, 0.292]
-[[probes]]
-type = "extent"
-name = "front"
-axis = 0
-[[probes]]
-type = "pressure"
-name = "corner"
-position = [0.0, 0.0146]
-[output]
-every = 0.05
-progress_every = 0.0
-"""
+#: the dam break of 0.146 m x 0.292 m at l0 = a/10 (particleflow.testing's, shared with tools/)
+TINY_DAM_BREAK = testing.TINY_DAM_BREAK
 
 #: the paper's tank at 20 mm (3 wall/dummy layers, roof), still: for geometry tests
 COARSE_TANK = """

@@ -33,30 +33,11 @@ from particleflow.core.errors import CaseError, SimulationError
 from particleflow.io.case_file import build_simulation, case_from_text, validate
 from particleflow.io.checkpoint import read_checkpoint, restore_checkpoint, write_checkpoint
 from particleflow.study.spec import study_from_dict
+from particleflow.testing import TINY_DAM_BREAK
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
-TINY = """
-[case]
-name = "fuzz"
-spacing = 0.0146
-[time]
-dt = 5.0e-4
-end = 0.5
-[geometry.tank]
-width = 0.584
-height = 0.438
-[[geometry.blocks]]
-origin = [0.0, 0.0]
-size = [0.146, 0.292]
-[[probes]]
-type = "pressure"
-name = "corner"
-position = [0.0, 0.0146]
-[output]
-every = 0.05
-progress_every = 0.0
-"""
+TINY = TINY_DAM_BREAK
 ODD = [0, 0.0, -1, -1.0, 1e300, -1e-300, math.nan, math.inf, -math.inf, "", "x", "nonsingular",
        True, False, [], {}, [1, 2], {"type": "none"}, 2**63, "../../up", "a,b", "\n"]
 

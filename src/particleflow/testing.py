@@ -14,6 +14,34 @@ from .registry import default_registry
 
 REGISTRY = default_registry()
 
+#: a dam break small enough for a test or a fuzzing input (a water column of 0.146 m x 0.292 m
+#: at l0 = a/10, about 1,000 particles), with a front and a corner-pressure probe
+TINY_DAM_BREAK = """
+[case]
+name = "tiny_dam_break"
+spacing = 0.0146
+[time]
+dt = 5.0e-4
+end = 0.5
+[geometry.tank]
+width = 0.584
+height = 0.438
+[[geometry.blocks]]
+origin = [0.0, 0.0]
+size = [0.146, 0.292]
+[[probes]]
+type = "extent"
+name = "front"
+axis = 0
+[[probes]]
+type = "pressure"
+name = "corner"
+position = [0.0, 0.0146]
+[output]
+every = 0.05
+progress_every = 0.0
+"""
+
 
 def registered(family: str) -> list[str]:
     """Every name of a family: built-ins and installed plugins, so a plugin is tested by being
@@ -43,4 +71,5 @@ def interior(points: np.ndarray, spacing: float, reach: float) -> np.ndarray:
     return np.all((points > low + margin) & (points < high - margin), axis=1)
 
 
-__all__ = ["REGISTRY", "registered", "component", "lattice", "interior", "find_neighbors"]
+__all__ = ["REGISTRY", "TINY_DAM_BREAK", "registered", "component", "lattice", "interior",
+           "find_neighbors"]

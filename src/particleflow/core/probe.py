@@ -44,3 +44,19 @@ def inside_tank(value: float, top: float, where: str) -> None:
     """A tank-frame coordinate within [0, top] (to round-off)."""
     if not -1e-9 <= value <= top + 1e-9:
         raise CaseError(where, f"{value!r} m is outside the tank [0, {top}]")
+
+
+class GaugeProbe(Probe):
+    """A probe along the vertical through a tank-frame ``x`` (a wave gauge, a run-up wire)."""
+
+    @classmethod
+    def check(cls, table, values, where):
+        inside_tank(table["x"], values["geometry"]["tank"]["width"], f"{where}.x")
+
+    @staticmethod
+    def frame(simulation):
+        """The tank's frame now, as (origin, axes): tank-frame coordinates are
+        (p - origin) . axes[:, k]."""
+        state = simulation.state
+        return simulation.motion.frame(state.time, state.position.shape[1])
+

@@ -8,11 +8,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..core.params import REQUIRED, Param
-from ..core.probe import Probe, inside_tank
+from ..core.probe import GaugeProbe
 from .loops import _wendland, surface_height
 
 
-class ElevationProbe(Probe):
+class ElevationProbe(GaugeProbe):
     kind = "elevation"
     reference = "kernel-sum wave gauge (half the interior sum), as SPH codes' gauges"
     params = {
@@ -35,13 +35,9 @@ class ElevationProbe(Probe):
         grid = np.hypot(*np.meshgrid(offsets + 0.5 * spacing, offsets + 0.5 * spacing))
         self.normal = float(sum(_wendland(q) for q in (grid / self.radius).ravel()))
 
-    @classmethod
-    def check(cls, table, values, where):
-        inside_tank(table["x"], values["geometry"]["tank"]["width"], f"{where}.x")
-
     def read(self, simulation) -> float:
         state = simulation.state
-        origin, axes = simulation.motion.frame(state.time, state.position.shape[1])
+        origin, axes = self.frame(simulation)
         height = surface_height(state.position, simulation.fluid, ~simulation.fluid, origin,
                                 axes, self.x, self.radius, 0.25 * self.spacing, 0.0,
                                 self.normal)

@@ -7,11 +7,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..core.params import REQUIRED, Param
-from ..core.probe import Probe, inside_tank
+from ..core.probe import GaugeProbe
 from .loops import column_top
 
 
-class RunUpProbe(Probe):
+class RunUpProbe(GaugeProbe):
     kind = "runup"
     reference = "highest fluid particle in a column (a wave-probe wire)"
     params = {
@@ -26,13 +26,9 @@ class RunUpProbe(Probe):
         self.spacing = values["case"]["spacing"]
         self.window = table["window"] * self.spacing
 
-    @classmethod
-    def check(cls, table, values, where):
-        inside_tank(table["x"], values["geometry"]["tank"]["width"], f"{where}.x")
-
     def read(self, simulation) -> float:
         state = simulation.state
-        origin, axes = simulation.motion.frame(state.time, state.position.shape[1])
+        origin, axes = self.frame(simulation)
         top = column_top(state.position, simulation.fluid, origin, axes, self.x,
                          0.5 * self.window)
         return float(top + 0.5 * self.spacing) if np.isfinite(top) else 0.0
