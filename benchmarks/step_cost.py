@@ -24,7 +24,7 @@ import time
 from pathlib import Path
 
 from particleflow.io.case_file import build_simulation, case_from_text, load_case
-from particleflow.solver.simulation import single_threaded_blas
+from particleflow.scheme.simulation import single_threaded_blas
 
 DAM_BREAK = """
 [case]

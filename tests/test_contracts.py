@@ -175,7 +175,7 @@ def test_boundary_wall_pressure_from_the_fluid_is_exact_for_a_fluid_at_rest_in_i
     # must give every wet wall particle of a fluid at rest in the accelerating tank the
     # pressure of that fluid's field, P = rho (g - a) . r + level: the wall reads the fluid
     from particleflow.io.case_file import build_simulation, load_case
-    from particleflow.solver import stages
+    from particleflow.scheme import stages
 
     from cases import EXAMPLES
 

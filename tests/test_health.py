@@ -13,7 +13,7 @@ from particleflow.core.errors import SimulationError
 from particleflow.io.case_file import build_simulation, case_from_text
 from particleflow.io.checkpoint import checkpoints
 from particleflow.io.probe_table import read_probes
-from particleflow.solver.health import Health
+from particleflow.scheme.health import Health
 
 from cases import TINY_DAM_BREAK
 
@@ -153,7 +153,7 @@ def test_the_health_options_have_one_definition():
     import dataclasses
 
     from particleflow.io.case_file import SECTIONS
-    from particleflow.solver.health import HEALTH_PARAMS
+    from particleflow.scheme.health import HEALTH_PARAMS
 
     fields = {f.name: f.default for f in dataclasses.fields(Health) if f.name != "warnings"}
     assert fields == {name: param.default for name, param in HEALTH_PARAMS.items()}

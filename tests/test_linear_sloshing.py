@@ -9,7 +9,7 @@ from particleflow.analysis.linear_sloshing import (dynamic_pressure, forced_over
                                                    surface_elevation)
 from particleflow.analysis.sloshing_frequency import linear_frequency
 from particleflow.io.case_file import build_simulation, load_case
-from particleflow.solver.simulation import single_threaded_blas
+from particleflow.scheme.simulation import single_threaded_blas
 
 from cases import EXAMPLES
 

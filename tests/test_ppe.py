@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from particleflow.io.case_file import build_simulation, case_from_text
-from particleflow.solver import stages
+from particleflow.scheme import stages
 
 from cases import TINY_DAM_BREAK
 from particleflow.testing import REGISTRY, registered

@@ -9,8 +9,8 @@ import pytest
 
 from particleflow.analysis.projection_growth import prepare, projection_spectrum
 from particleflow.io.case_file import build_simulation, case_from_text, load_case
-from particleflow.solver import stages
-from particleflow.solver.simulation import single_threaded_blas
+from particleflow.scheme import stages
+from particleflow.scheme.simulation import single_threaded_blas
 
 from cases import EXAMPLES, TINY_DAM_BREAK
 from particleflow.testing import registered

@@ -11,7 +11,7 @@ import pytest
 
 from particleflow.core.state import FLUID
 from particleflow.io.case_file import build_simulation, load_case
-from particleflow.solver.simulation import single_threaded_blas
+from particleflow.scheme.simulation import single_threaded_blas
 
 from cases import EXAMPLES
 

@@ -23,7 +23,7 @@ from particleflow.io.case_file import build_simulation, case_from_text, load_cas
 from particleflow.io.checkpoint import checkpoints, read_checkpoint, restore_checkpoint
 from particleflow.io.run_folder import RunFolder
 from particleflow.registry import default_registry
-from particleflow.solver.simulation import single_threaded_blas
+from particleflow.scheme.simulation import single_threaded_blas
 
 
 def _simulation(args, projection: str):

@@ -41,7 +41,7 @@ from particleflow.core.state import FLUID
 from particleflow.io.case_file import build_simulation, case_from_text, load_case
 from particleflow.io.runner import read_probes, run_case
 from particleflow.models import DEFAULTS
-from particleflow.solver.simulation import single_threaded_blas
+from particleflow.scheme.simulation import single_threaded_blas
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 QUIET = ["output.progress_every=0"]

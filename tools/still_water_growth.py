@@ -16,7 +16,7 @@ import numpy as np
 
 from particleflow.core.state import FLUID
 from particleflow.io.case_file import build_simulation, load_case
-from particleflow.solver.simulation import single_threaded_blas
+from particleflow.scheme.simulation import single_threaded_blas
 
 
 def main(argv=None) -> int:

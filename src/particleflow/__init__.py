@@ -2,8 +2,9 @@
 
 The first method is MPS (Moving Particle Semi-implicit). Layers, lowest first:
 ``core`` (interfaces, state, neighbour search, registry, pipeline), ``models`` (built-in
-components), ``cases`` (geometry, motion helpers, probes), ``solver`` (the MPS scheme and the
-simulation that runs it), ``io`` (case files in, run folders out) and ``cli``.
+components), ``geometry`` (tank, baffles and fluid as particles), ``probes`` (the probe types),
+``scheme`` (the MPS time step and the simulation that runs it), ``io`` (case files in, run
+folders out), ``analysis`` and ``study`` above them, and ``cli`` and ``api`` on top.
 """
 
 __version__ = "0.1.0"

@@ -49,8 +49,8 @@ def advance(simulation, until: float | None = None, every: int = 1, callback=Non
     a run has (fluid that left the domain removed, a stop raised as SimulationError) and BLAS
     held to one thread; ``callback(simulation)`` after every ``every``-th step. Returns the
     simulation."""
-    from .solver.health import Health
-    from .solver.simulation import single_threaded_blas
+    from .scheme.health import Health
+    from .scheme.simulation import single_threaded_blas
 
     end = simulation.settings.end_time if until is None else float(until)
     steps = int(round(end / simulation.settings.dt))

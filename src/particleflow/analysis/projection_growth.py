@@ -85,7 +85,7 @@ def divergence_matrix(sim, target: np.ndarray) -> np.ndarray:
 
 def ppe_matrix(sim) -> tuple[sp.csr_matrix, np.ndarray]:
     """A = -lap over the free rows (the PPE the stage solves) and those rows' particles."""
-    from ..solver.stages import _assemble
+    from ..scheme.stages import _assemble
 
     matrix, _ = _assemble(sim, sim.state.surface.copy())
     rows = sim.pressure_particles

@@ -21,8 +21,8 @@ from ..core.errors import CaseError
 from ..core.interfaces import FAMILIES
 from ..core.params import REQUIRED, Param, check_folder_name, check_table, join, suggest
 from ..core.registry import Registry
-from ..solver.health import HEALTH_PARAMS
-from ..solver.stage_table import build_pipeline, check_stages
+from ..scheme.health import HEALTH_PARAMS
+from ..scheme.stage_table import build_pipeline, check_stages
 from ..registry import default_registry
 from ..core.toml_input import parse_toml, read_text
 
@@ -270,7 +270,7 @@ def _check_motion(motion, values: dict) -> None:
 
 
 def _geometry(raw: Any, spacing: float) -> dict:
-    from ..cases.geometry import cell_count
+    from ..geometry.shapes import cell_count
 
     if raw is None:
         raise CaseError("geometry.tank", "missing; a case needs a tank")
@@ -312,7 +312,7 @@ def _geometry(raw: Any, spacing: float) -> dict:
 
 def _baffles(raw: Any, tank: dict, spacing: float) -> dict:
     """Resolve h/d, w/L or metres into one placement, refusing plates that do not fit."""
-    from ..cases.geometry import baffle_rows
+    from ..geometry.shapes import baffle_rows
 
     where = "geometry.tank.baffles"
     baffles = check_table(raw, BAFFLES, where)
@@ -469,10 +469,10 @@ def check_memory(values: dict, layers: int) -> None:
 
 def build_simulation(case: Case, registry: Registry | None = None):
     """The simulation a validated case describes, with components of its own."""
-    from ..cases.layout import layout
+    from ..geometry.layout import layout
     from ..core.state import ParticleState
-    from ..solver.settings import Settings
-    from ..solver.simulation import Simulation
+    from ..scheme.settings import Settings
+    from ..scheme.simulation import Simulation
 
     v = case.values
     spacing = v["case"]["spacing"]

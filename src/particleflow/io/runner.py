@@ -15,8 +15,8 @@ from pathlib import Path
 import meshio
 
 from ..registry import default_registry
-from ..solver.health import Health
-from ..solver.simulation import single_threaded_blas
+from ..scheme.health import Health
+from ..scheme.simulation import single_threaded_blas
 from .atomic import temporary_sibling, write_atomic
 from .case_file import Case, build_simulation
 from .manifest import build_manifest, dumps

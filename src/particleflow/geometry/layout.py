@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..core.errors import CaseError
-from . import geometry
+from . import shapes
 
 
 def layout(table: dict, spacing: float, wall_layers: int, dummy_layers: int):
@@ -14,18 +14,18 @@ def layout(table: dict, spacing: float, wall_layers: int, dummy_layers: int):
     blocks = list(table["blocks"])
     if tank["fill_depth"] > 0:
         blocks.insert(0, {"origin": [0.0, 0.0], "size": [tank["width"], tank["fill_depth"]]})
-    fluid = [geometry.fluid_block(b["origin"], b["size"], spacing, f"geometry.blocks.{k}")
+    fluid = [shapes.fluid_block(b["origin"], b["size"], spacing, f"geometry.blocks.{k}")
              for k, b in enumerate(blocks)]
     fluid = np.concatenate(fluid) if fluid else np.empty((0, 2))
-    solids = [geometry.tank(tank["width"], tank["height"], spacing, wall_layers, dummy_layers,
+    solids = [shapes.tank(tank["width"], tank["height"], spacing, wall_layers, dummy_layers,
                             roof=tank["roof"])]
     if tank.get("baffles"):
         b = tank["baffles"]
-        solids.append(geometry.baffles(tank["width"], spacing, b["height"], b["width"],
+        solids.append(shapes.baffles(tank["width"], spacing, b["height"], b["width"],
                                        b["layers"], wall_layers))
         # the fill is laid out across the whole tank; the plates' cells are emptied of fluid
-        fluid = geometry.without_overlap(fluid, solids[-1][0], spacing)
+        fluid = shapes.without_overlap(fluid, solids[-1][0], spacing)
     keys = np.round(fluid / spacing * 2).astype(np.int64)
     if np.unique(keys, axis=0).shape[0] != keys.shape[0]:
         raise CaseError("geometry.blocks", "fluid blocks overlap each other or the fill depth")
-    return geometry.assemble([(fluid, geometry.fluid_kinds(len(fluid)))] + solids)
+    return shapes.assemble([(fluid, shapes.fluid_kinds(len(fluid)))] + solids)

@@ -1,1 +1,0 @@
-"""What a case is made of: geometry, probes."""
