@@ -48,7 +48,7 @@ def test_probes_move_with_the_tank(coarse_sloshing):
     shift = 0.02 * (1 - np.cos(5.39 * 0.3))
     assert shift > 0.5 * sim.settings.spacing
     for probe in sim.probes:
-        if probe.kind == "pressure":
+        if probe.probe_type == "pressure":
             assert np.allclose(probe.point(sim), probe.position + [shift, 0.0])
     moved = {p.name: p.read(sim) for p in sim.probes}
     for name, value in at_rest.items():
@@ -58,7 +58,7 @@ def test_probes_move_with_the_tank(coarse_sloshing):
 def test_elevation_gauge_reads_the_fill_depth_at_rest_and_in_the_tank_frame(coarse_sloshing):
     sim = build_simulation(coarse_sloshing)
     depth = coarse_sloshing.values["geometry"]["tank"]["fill_depth"]
-    gauges = [p for p in sim.probes if p.kind in ("elevation", "runup")]
+    gauges = [p for p in sim.probes if p.probe_type in ("elevation", "runup")]
     assert len(gauges) == 4
     assert all(g.read(sim) == pytest.approx(depth, abs=0.15 * sim.settings.spacing)
                for g in gauges)

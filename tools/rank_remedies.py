@@ -76,7 +76,7 @@ def still_water(sets, end):
     fluid = sim.state.kind == FLUID
     speed = np.linalg.norm(sim.state.velocity[fluid], axis=1).mean()
     gauges = [v for probe, v in zip(sim.probes, sim.probe_values)
-              if getattr(probe, "kind", "") == "elevation"]
+              if getattr(probe, "probe_type", "") == "elevation"]
     depth = case.values["geometry"]["tank"]["fill_depth"]
     return f"{speed:.4f}", f"{(np.mean(gauges) - depth) * 1e3:+.2f}"
 

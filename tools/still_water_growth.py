@@ -29,7 +29,7 @@ def main(argv=None) -> int:
     sim = build_simulation(case)
     fluid = sim.state.kind == FLUID
     # the water level from the case's wave gauges: a column that sinks has lost volume
-    gauges = [k for k, probe in enumerate(sim.probes) if getattr(probe, "kind", "") == "elevation"]
+    gauges = [k for k, probe in enumerate(sim.probes) if getattr(probe, "probe_type", "") == "elevation"]
     depth = case.values["geometry"]["tank"]["fill_depth"]
     print(f"{'t (s)':>8}{'mean |u| (m/s)':>16}{'max |u| (m/s)':>15}{'max n/n0':>10}"
           f"{'level - d (mm)':>16}")

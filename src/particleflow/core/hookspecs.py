@@ -28,7 +28,7 @@ def particleflow_components():
 @hookspec
 def particleflow_probes():
     """Return an iterable of :class:`particleflow.core.probe.Probe` subclasses, each with its
-    ``kind`` (the case file's ``[[probes]] type``)."""
+    ``probe_type`` (the case file's ``[[probes]] type``)."""
 
 
 @hookspec

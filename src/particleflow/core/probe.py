@@ -1,6 +1,6 @@
 """The probe interface: a measurement written as one column of probes.csv at every step.
 
-A probe type is one class: its case-file ``type`` (``kind``), its parameters (``params``,
+A probe type is one class: its case-file ``type`` (``probe_type``), its parameters (``params``,
 checked like a component's; ``name`` and ``type`` are every probe's), checks that need the
 case (``check``), and ``read(simulation) -> float``. Built-ins and plugins register them
 through the hook ``particleflow_probes``; a case file lists instances as ``[[probes]]``.
@@ -19,7 +19,7 @@ COMMON = {"name": Param(REQUIRED, "column name in probes.csv", kind=str),
 
 
 class Probe:
-    kind: ClassVar[str] = ""
+    probe_type: ClassVar[str] = ""
     params: ClassVar[dict[str, Param]] = {}
     reference: ClassVar[str] = ""
 

@@ -80,7 +80,7 @@ class Registry:
     def add_probe(self, cls, distribution: str = "local") -> None:
         from .probe import Probe
 
-        _add_named(self.probes, "probe type", cls, Probe, cls.kind if isinstance(cls, type)
+        _add_named(self.probes, "probe type", cls, Probe, cls.probe_type if isinstance(cls, type)
                    else "", distribution)
 
     def add(self, cls: type[Component], distribution: str = "local") -> None:

@@ -16,7 +16,7 @@ class _AxisProbe(Probe):
 
 
 class ExtentProbe(_AxisProbe):
-    kind = "extent"
+    probe_type = "extent"
     reference = "largest fluid coordinate (a dam break's surge front)"
     params = {"axis": Param(0, "0 for x, 1 for y", kind=int, low=0, high=1)}
 
@@ -26,7 +26,7 @@ class ExtentProbe(_AxisProbe):
 
 
 class CentroidProbe(_AxisProbe):
-    kind = "centroid"
+    probe_type = "centroid"
     reference = "fluid centre of mass, tank frame"
     params = {"axis": Param(0, "0 for x, 1 for y (tank frame)", kind=int, low=0, high=1)}
 

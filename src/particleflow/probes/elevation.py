@@ -13,7 +13,7 @@ from .loops import _wendland, surface_height
 
 
 class ElevationProbe(GaugeProbe):
-    kind = "elevation"
+    probe_type = "elevation"
     reference = "kernel-sum wave gauge (half the interior sum), as SPH codes' gauges"
     params = {
         "x": Param(REQUIRED, "gauge position across the tank, tank frame", unit="m"),

@@ -14,7 +14,7 @@ from .loops import weighted_average
 
 
 class PressureProbe(Probe):
-    kind = "pressure"
+    probe_type = "pressure"
     reference = "wall-pressure probe: linear-weight average of the carriers within radius"
     params = {
         "position": Param(REQUIRED, "point in the tank frame at t = 0", kind=list, length=2,

@@ -12,7 +12,7 @@ from .loops import column_top
 
 
 class RunUpProbe(GaugeProbe):
-    kind = "runup"
+    probe_type = "runup"
     reference = "highest fluid particle in a column (a wave-probe wire)"
     params = {
         "x": Param(REQUIRED, "gauge position across the tank, tank frame", unit="m"),

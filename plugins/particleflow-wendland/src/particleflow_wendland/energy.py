@@ -14,7 +14,7 @@ class KineticEnergyProbe(Probe):
         name = "energy"
     """
 
-    kind = "kinetic-energy"
+    probe_type = "kinetic-energy"
     reference = "the particles' kinetic energy"
 
     def __init__(self, table, values):
