@@ -1,0 +1,54 @@
+"""The simulation a validated case describes: its particles, components, probes and stages."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..core.registry import Registry
+from ..geometry.memory import check_memory
+from ..registry import default_registry
+from .stage_table import build_pipeline
+
+if TYPE_CHECKING:
+    from ..io.case_file import Case
+
+def fresh_components(case: Case, registry: Registry | None = None) -> dict:
+    """New instances of the case's components, built from its validated values: a simulation
+    must not share a component (the AMG solver's hierarchy, a cached matrix) with another built
+    from the same case."""
+    registry = registry or default_registry()
+    v = case.values
+    components = {family: registry.create(family, dict(table), f"components.{family}")
+                  for family, table in v["components"].items()}
+    components["motion"] = registry.create("motion", dict(v["motion"]), "motion")
+    return components
+
+
+def build_simulation(case: Case, registry: Registry | None = None):
+    """The simulation a validated case describes, with components of its own."""
+    from ..geometry.layout import layout
+    from ..core.state import ParticleState
+    from ..scheme.settings import Settings
+    from ..scheme.simulation import Simulation
+
+    v = case.values
+    spacing = v["case"]["spacing"]
+    radii = {use: ratio * spacing for use, ratio in v["influence_radius"].items()}
+    components = fresh_components(case, registry)
+    wall_layers, dummy_layers = components["boundary"].layers(spacing, radii)
+    check_memory(v, wall_layers + dummy_layers)
+    position, kind = layout(v["geometry"], spacing, wall_layers, dummy_layers)
+    state = ParticleState(position, np.zeros_like(position), kind)
+    settings = Settings(
+        spacing=spacing, density=v["fluid"]["density"], viscosity=v["fluid"]["viscosity"],
+        gravity=np.array(v["fluid"]["gravity"], dtype=np.float64), dt=v["time"]["dt"],
+        end_time=v["time"]["end"], radii=radii,
+        clamp_negative_pressure=v["scheme"]["clamp_negative_pressure"],
+        neighbor_skin=v["scheme"]["neighbor_skin"] * spacing,
+        compressibility=v["scheme"]["compressibility"])
+    registry = registry or default_registry()
+    probes = [registry.probes[probe["type"]].cls(probe, v) for probe in v["probes"]]
+    pipeline = build_pipeline(v.get("stages", []), registry)
+    return Simulation(state, components, settings, probes, pipeline)
