@@ -102,3 +102,41 @@ def test_a_plugin_probe_type_works_in_a_case_file(tmp_path):
     sim = result.simulation
     u = sim.state.velocity[sim.fluid]
     assert energy[-1] == pytest.approx(0.5 * 1000.0 * 0.0146**2 * (u * u).sum())
+
+
+def test_no_module_of_the_package_imports_itself_in_a_circle():
+    # module-level imports only (a function may import lazily what it needs at call time)
+    import ast
+    from pathlib import Path
+
+    import particleflow
+
+    root = Path(particleflow.__file__).parent
+    modules = {}
+    for path in root.rglob("*.py"):
+        parts = path.relative_to(root.parent).with_suffix("").parts
+        modules[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = path
+    edges = {name: set() for name in modules}
+    for name, path in modules.items():
+        package = name if path.name == "__init__.py" else name.rsplit(".", 1)[0]
+        for node in ast.parse(path.read_text()).body:
+            if isinstance(node, ast.ImportFrom):
+                base = package.split(".")[: len(package.split(".")) - node.level + 1] \
+                    if node.level else []
+                target = ".".join(base + ([node.module] if node.module else []))
+                for candidate in [target] + [f"{target}.{a.name}" for a in node.names]:
+                    if candidate in modules and candidate != name:
+                        edges[name].add(candidate)
+    state: dict = {}
+
+    def visit(module, path):
+        state[module] = "open"
+        for other in edges[module]:
+            assert state.get(other) != "open", " -> ".join(path + [other])
+            if other not in state:
+                visit(other, path + [other])
+        state[module] = "done"
+
+    for module in modules:
+        if module not in state:
+            visit(module, [module])
