@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import csv
-import io
 import os
 import signal
 import sys
@@ -25,6 +23,7 @@ from .probe_table import read_probes  # noqa: F401  (re-exported: the run folder
 from .checkpoint import latest_checkpoint, restore_checkpoint, write_checkpoint
 from .run_folder import RunFolder, check_folder, clock, prepare_folder, remove_temporaries
 from .snapshots import SnapshotSeries, snapshot_mesh
+from .tables import Table, header_of, keep_rows_up_to
 
 WARNINGS_SHOWN = 10  # health warnings printed; all are counted in the manifest
 STEP_COLUMNS = ("step", "time", "ms_per_step", "ppe_iterations", "ppe_residual", "surface",
@@ -64,73 +63,6 @@ class Progress:
             f"step {sim.state.step:>8d}/{self.total}  t = {sim.state.time:.4f} s  "
             f"{step_ms:7.1f} ms/step  PPE {iters:3d} it  left {clock(left)}\n")
         self.stream.flush()
-
-
-def _header(path: Path) -> tuple[str, ...]:
-    """The column names of an existing CSV (the default columns if it has none)."""
-    try:
-        with open(path, newline="", encoding="utf-8") as handle:
-            first = next(csv.reader(handle), None)
-    except OSError:
-        first = None
-    return tuple(first) if first else STEP_COLUMNS
-
-
-class _Table:
-    """A CSV written in whole lines: rows gather in memory and reach the file in one write
-    per flush, so a run killed at any moment leaves a file that is valid up to its last line."""
-
-    def __init__(self, path: Path, header, append: bool):
-        self.path = path
-        self.file = open(path, "a" if append else "w", newline="")
-        self.pending = io.StringIO()
-        # one line ending for every row, whether written now or kept by a resume
-        self.writer = csv.writer(self.pending, lineterminator="\n")
-        if not append:
-            self.writer.writerow(header)
-            self.flush()
-
-    def row(self, values) -> None:
-        self.writer.writerow(values)
-
-    def flush(self) -> None:
-        text = self.pending.getvalue()
-        if text:
-            self.file.write(text)
-            self.pending.seek(0)
-            self.pending.truncate()
-        self.file.flush()
-
-    def close(self) -> None:
-        try:
-            self.flush()
-        finally:
-            self.file.close()
-
-
-def _keep_rows_up_to(path: Path, step: int) -> None:
-    """Cut a step-indexed CSV back to the rows of steps <= ``step`` (for a resume); a last
-    line cut short by a kill is dropped with the rest. Lines are kept byte for byte (read
-    without newline translation) and split by the csv module, as they were written."""
-    if not path.exists():
-        return
-    with open(path, newline="", encoding="utf-8") as handle:
-        lines = handle.read().splitlines(keepends=True)
-    if not lines:
-        return
-    width = len(next(csv.reader([lines[0]])))
-    kept = [lines[0]]
-    for line in lines[1:]:
-        fields = next(csv.reader([line]), [])
-        if not line.endswith("\n") or len(fields) != width:
-            break
-        try:
-            if int(fields[0]) > step:
-                break
-        except ValueError:
-            break
-        kept.append(line)
-    write_atomic(path, "".join(kept).encode("utf-8"))
 
 
 class _Signals:
@@ -187,6 +119,117 @@ def resume_run(folder: str | Path, progress: bool = True, stream=None,
                     resume_overrides=added)
 
 
+def _resumed(case, sim, run_folder, resume_overrides) -> dict:
+    """Put the newest readable checkpoint into ``sim``, cut the tables back to its step, and
+    return the manifest with the resume recorded."""
+    from ..core.errors import CaseError
+
+    found = latest_checkpoint(run_folder.path)
+    if found is None:
+        raise CaseError("--resume", f"{run_folder.checkpoints_dir} holds no readable "
+                                    f"checkpoint; run the case again with --overwrite")
+    path, arrays = found
+    try:
+        restore_checkpoint(sim, arrays)
+    except (ValueError, KeyError) as error:
+        raise CaseError("--resume", f"{path}: {error}") from None
+    manifest = run_folder.manifest()
+    manifest.setdefault("resumed", []).append(
+        {"from_step": int(sim.state.step), "checkpoint": path.name,
+         "overrides": dict(resume_overrides or {})})
+    # what runs from here on: the case with every override given so far
+    manifest["overrides"], manifest["case"] = case.overrides, case.values
+    for table in (run_folder.probes_path, run_folder.steps_path):
+        keep_rows_up_to(table, sim.state.step)
+    return manifest
+
+
+def _checked_step(sim, health, stream, run_folder, manifest) -> None:
+    """One step and the health checks after it; a failure leaves the state for a look."""
+    from ..core.errors import SimulationError
+
+    try:
+        sim.step()
+        for warning in health.check(sim):
+            if sum(health.warnings.values()) <= WARNINGS_SHOWN:
+                stream.write(f"warning: {warning}\n")
+    except SimulationError as error:
+        _write_failed_state(run_folder.path, sim)
+        manifest["error"] = str(error)
+        raise
+
+
+def _write_manifest(run_folder, manifest) -> None:
+    try:
+        write_atomic(run_folder.manifest_path, dumps(manifest))
+    except OSError:
+        try:  # a full disk has no room for a second copy: overwrite the old one in place
+            run_folder.manifest_path.write_text(dumps(manifest))
+        except OSError:
+            pass  # nothing can be written; the error raised says why
+
+
+class _Recorder:
+    """What a run writes as it goes: a row of each table per step, snapshots every
+    ``output.every`` s, checkpoints every ``output.checkpoint_every`` s of simulated and
+    ``output.checkpoint_wall_every`` s of wall time, the tables flushed every second."""
+
+    def __init__(self, run_folder, sim, output, resume: bool):
+        dt = sim.settings.dt
+        self.run_folder = run_folder
+        self.snapshots = (SnapshotSeries(run_folder.path, resume_at=sim.state.time if resume
+                                         else None) if output["snapshots"] else None)
+        self.snapshot_every = max(1, int(round(output["every"] / dt)))
+        self.checkpoint_steps = (max(1, int(round(output["checkpoint_every"] / dt)))
+                                 if output["checkpoint_every"] > 0 else 0)
+        self.wall_every = output["checkpoint_wall_every"]
+        names = [p.name for p in sim.probes]
+        self.probes = Table(run_folder.probes_path, ["step", "time"] + names, append=resume)
+        # a run folder written before a column was added keeps its own columns on resume
+        self.step_columns = (header_of(run_folder.steps_path, STEP_COLUMNS) if resume
+                             else STEP_COLUMNS)
+        self.steps = Table(run_folder.steps_path, self.step_columns, append=resume)
+        self.last_flush = self.last_checkpoint = time.perf_counter()
+
+    def record_start(self, sim) -> None:
+        sim.read_probes()
+        self.probes.row([0, 0.0] + [repr(v) for v in sim.probe_values])
+        if self.snapshots:
+            self.snapshots.write(sim.state)
+
+    def record(self, sim, step_ms: float) -> None:
+        state, info = sim.state, sim.solve_info
+        self.probes.row([state.step, repr(state.time)] + [repr(v) for v in sim.probe_values])
+        row = {"step": state.step, "time": repr(state.time), "ms_per_step": f"{step_ms:.3f}",
+               "ppe_iterations": info.iterations if info else 0,
+               "ppe_residual": f"{info.residual:.3e}" if info else "nan",
+               "surface": int(state.surface.sum()), "escaped": int(sim.removed.size)}
+        self.steps.row([row.get(column, "") for column in self.step_columns])
+        if self.snapshots and state.step % self.snapshot_every == 0:
+            self.snapshots.write(state)
+
+    def checkpoint(self, sim) -> None:
+        self.probes.flush(), self.steps.flush()  # the tables reach the checkpoint's step first
+        write_checkpoint(self.run_folder.path, sim)
+
+    def checkpoint_if_due(self, sim) -> None:
+        now = time.perf_counter()
+        if ((self.checkpoint_steps and sim.state.step % self.checkpoint_steps == 0)
+                or (self.wall_every > 0 and now - self.last_checkpoint >= self.wall_every)):
+            self.checkpoint(sim)
+            self.last_checkpoint = now
+        if now - self.last_flush > 1.0:
+            self.probes.flush(), self.steps.flush()
+            self.last_flush = now
+
+    def close(self) -> None:
+        for table in (self.probes, self.steps):
+            try:
+                table.close()
+            except OSError:
+                pass  # the disk is full: the resume cuts the tables back to its checkpoint
+
+
 def run_case(case: Case, out: str | Path, progress: bool = True, overwrite: bool = False,
              stream=None, resume: bool = False, resume_overrides=None) -> RunResult:
     """Run ``case`` into the folder ``out``; with ``resume``, go on from its last checkpoint.
@@ -196,7 +239,7 @@ def run_case(case: Case, out: str | Path, progress: bool = True, overwrite: bool
     tables and raises :class:`RunInterrupted`; a failing step keeps the last checkpoint, writes
     ``failed_state.vtu`` and re-raises.
     """
-    from ..core.errors import CaseError, RunInterrupted, SimulationError
+    from ..core.errors import CaseError, RunInterrupted
 
     stream = stream or sys.stderr
     registry = default_registry()
@@ -212,97 +255,34 @@ def run_case(case: Case, out: str | Path, progress: bool = True, overwrite: bool
     folder = prepare_folder(Path(out), overwrite=overwrite, resume=resume)
     run_folder = RunFolder(folder)
     output = case.values["output"]
-    names = [p.name for p in sim.probes]
-    if resume:
-        found = latest_checkpoint(folder)
-        if found is None:
-            raise CaseError("--resume", f"{folder / 'checkpoints'} holds no readable "
-                                        f"checkpoint; run the case again with --overwrite")
-        path, arrays = found
-        try:
-            restore_checkpoint(sim, arrays)
-        except (ValueError, KeyError) as error:
-            raise CaseError("--resume", f"{path}: {error}") from None
-        manifest = run_folder.manifest()
-        manifest.setdefault("resumed", []).append(
-            {"from_step": int(sim.state.step), "checkpoint": path.name,
-             "overrides": dict(resume_overrides or {})})
-        # what runs from here on: the case with every override given so far
-        manifest["overrides"], manifest["case"] = case.overrides, case.values
-        for table in (run_folder.probes_path, run_folder.steps_path):
-            _keep_rows_up_to(table, sim.state.step)
-    else:
-        manifest = build_manifest(case, sim, registry)
+    manifest = (_resumed(case, sim, run_folder, resume_overrides) if resume
+                else build_manifest(case, sim, registry))
     manifest["status"] = "running"
     write_atomic(run_folder.manifest_path, dumps(manifest))
-    snapshots = None
-    if output["snapshots"]:
-        snapshots = SnapshotSeries(folder, resume_at=sim.state.time if resume else None)
-    snapshot_every = max(1, int(round(output["every"] / sim.settings.dt)))
-    checkpoint_steps = (max(1, int(round(output["checkpoint_every"] / sim.settings.dt)))
-                        if output["checkpoint_every"] > 0 else 0)
-    wall_every = output["checkpoint_wall_every"]
     meter = Progress(sim.steps_total, output["progress_every"] if progress else 0.0, stream)
     health = Health.from_case(case.values["health"])
     started = time.perf_counter()
-    probes = _Table(run_folder.probes_path, ["step", "time"] + names, append=resume)
-    # a run folder written before a column was added keeps its own columns on resume
-    step_columns = _header(run_folder.steps_path) if resume else STEP_COLUMNS
-    steps = _Table(run_folder.steps_path, step_columns, append=resume)
+    recorder = _Recorder(run_folder, sim, output, resume)
     step_ms = 0.0
-
-    def checkpoint() -> None:
-        probes.flush(), steps.flush()  # the tables reach the checkpoint's step first
-        write_checkpoint(folder, sim)
-
     status = "failed"
     try:
         with single_threaded_blas(), _Signals() as signals:
             if not resume:
-                sim.read_probes()
-                probes.row([0, 0.0] + [repr(v) for v in sim.probe_values])
-                if snapshots:
-                    snapshots.write(sim.state)
-            last_flush = last_checkpoint = time.perf_counter()
+                recorder.record_start(sim)
             while not sim.finished:
                 tick = time.perf_counter()
-                try:
-                    sim.step()
-                    for warning in health.check(sim):
-                        if sum(health.warnings.values()) <= WARNINGS_SHOWN:
-                            stream.write(f"warning: {warning}\n")
-                except SimulationError as error:
-                    _write_failed_state(folder, sim)
-                    manifest["error"] = str(error)
-                    raise
+                _checked_step(sim, health, stream, run_folder, manifest)
                 step_ms = (time.perf_counter() - tick) * 1e3
-                state = sim.state
-                probes.row([state.step, repr(state.time)] + [repr(v) for v in sim.probe_values])
-                info = sim.solve_info
-                row = {"step": state.step, "time": repr(state.time),
-                       "ms_per_step": f"{step_ms:.3f}",
-                       "ppe_iterations": info.iterations if info else 0,
-                       "ppe_residual": f"{info.residual:.3e}" if info else "nan",
-                       "surface": int(state.surface.sum()), "escaped": int(sim.removed.size)}
-                steps.row([row.get(column, "") for column in step_columns])
-                if snapshots and state.step % snapshot_every == 0:
-                    snapshots.write(state)
-                now = time.perf_counter()
-                if ((checkpoint_steps and state.step % checkpoint_steps == 0)
-                        or (wall_every > 0 and now - last_checkpoint >= wall_every)):
-                    checkpoint()
-                    last_checkpoint = now
-                if now - last_flush > 1.0:
-                    probes.flush(), steps.flush()
-                    last_flush = now
+                recorder.record(sim, step_ms)
+                recorder.checkpoint_if_due(sim)
                 meter.update(sim, step_ms)
                 if signals.caught:
-                    checkpoint()
+                    recorder.checkpoint(sim)
                     status = "interrupted"
                     raise RunInterrupted(
-                        f"stopped by {signals.caught} at step {state.step} (t = "
-                        f"{state.time:.6g} s); checkpoint written. Resume with: particleflow "
-                        f"run --resume {folder}", signals.caught, folder)
+                        f"stopped by {signals.caught} at step {sim.state.step} (t = "
+                        f"{sim.state.time:.6g} s); checkpoint written. Resume with: "
+                        f"particleflow run --resume {folder}", signals.caught, folder)
             status = "finished"
     except OSError as error:  # disk full, a read-only or vanished folder: say so, keep the run
         manifest["error"] = f"cannot write the run folder: {error.strerror or error}"
@@ -311,26 +291,14 @@ def run_case(case: Case, out: str | Path, progress: bool = True, overwrite: bool
                                  f"{sim.state.step}. Once there is room: particleflow run "
                                  f"--resume {folder}") from None
     finally:
-        for table in (probes, steps):
-            try:
-                table.close()
-            except OSError:
-                pass  # the disk is full: the resume cuts the tables back to its checkpoint
+        recorder.close()
         remove_temporaries(folder)
-        manifest["status"] = status
-        manifest["health_warnings"] = dict(health.warnings)
-        manifest["escaped_particles"] = int(sim.removed.size)
-        manifest["steps"] = int(sim.state.step)
-        manifest["end_time_reached"] = float(sim.state.time)
+        manifest.update(status=status, health_warnings=dict(health.warnings),
+                        escaped_particles=int(sim.removed.size), steps=int(sim.state.step),
+                        end_time_reached=float(sim.state.time))
         manifest["wall_seconds"] = (manifest.get("wall_seconds", 0.0) if resume else 0.0) \
             + time.perf_counter() - started
-        try:
-            write_atomic(run_folder.manifest_path, dumps(manifest))
-        except OSError:
-            try:  # a full disk has no room for a second copy: overwrite the old one in place
-                run_folder.manifest_path.write_text(dumps(manifest))
-            except OSError:
-                pass  # nothing can be written; the error raised says why
+        _write_manifest(run_folder, manifest)
     if progress:
         meter.update(sim, step_ms, force=True)
     if output["plots"]:
