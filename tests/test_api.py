@@ -35,3 +35,18 @@ def test_a_case_from_a_dict_keeps_its_text_and_overrides():
     assert again.values["components"]["kernel"]["type"] == "koshizuka"
     sim = pf.advance(pf.build_simulation(again), until=0.005)
     assert sim.state.step == 5 and np.isfinite(sim.state.pressure).all()
+
+
+def test_advance_applies_the_case_health_options():
+    import pytest
+
+    from particleflow.core.errors import SimulationError
+
+    case = pf.case_from_dict({"case": {"name": "a", "spacing": 0.02},
+                              "time": {"dt": 1e-3, "end": 0.01},
+                              "geometry": {"tank": {"width": 0.2, "height": 0.2,
+                                                    "fill_depth": 0.1}},
+                              "health": {"ppe_residual": 1e-30}})
+    pf.advance(pf.build_simulation(case), until=0.002)  # the defaults: no stop
+    with pytest.raises(SimulationError, match="did not converge"):
+        pf.advance(pf.build_simulation(case), until=0.002, case=case)

@@ -44,17 +44,18 @@ def with_overrides(case: Case, overrides) -> Case:
     return case_from_text(case.text, mapping, source=case.source)
 
 
-def advance(simulation, until: float | None = None, every: int = 1, callback=None):
+def advance(simulation, until: float | None = None, every: int = 1, callback=None,
+            case: Case | None = None):
     """Step ``simulation`` to time ``until`` (default: the case's end), with the health checks
-    a run has (fluid that left the domain removed, a stop raised as SimulationError) and BLAS
-    held to one thread; ``callback(simulation)`` after every ``every``-th step. Returns the
-    simulation."""
+    a run has (fluid that left the domain removed, a stop raised as SimulationError), set by
+    ``case``'s ``[health]`` table when given (else the defaults), and BLAS held to one thread;
+    ``callback(simulation)`` after every ``every``-th step. Returns the simulation."""
     from .scheme.health import Health
     from .scheme.simulation import single_threaded_blas
 
     end = simulation.settings.end_time if until is None else float(until)
     steps = int(round(end / simulation.settings.dt))
-    health = Health()
+    health = Health.from_case(case.values["health"]) if case is not None else Health()
     with single_threaded_blas():
         while simulation.state.step < min(steps, simulation.steps_total):
             simulation.step()

@@ -10,6 +10,8 @@ from ..core.probe import Probe
 
 
 class _AxisProbe(Probe):
+    params = {"axis": Param(0, "0 for x, 1 for y (tank frame)", kind=int, low=0, high=1)}
+
     def __init__(self, table, values):
         super().__init__(table, values)
         self.axis = table["axis"]
@@ -18,17 +20,14 @@ class _AxisProbe(Probe):
 class ExtentProbe(_AxisProbe):
     probe_type = "extent"
     reference = "largest fluid coordinate (a dam break's surge front)"
-    params = {"axis": Param(0, "0 for x, 1 for y", kind=int, low=0, high=1)}
 
     def read(self, simulation) -> float:
-        state = simulation.state
-        return float(state.position[state.is_fluid, self.axis].max())
+        return float(simulation.state.position[simulation.fluid, self.axis].max())
 
 
 class CentroidProbe(_AxisProbe):
     probe_type = "centroid"
     reference = "fluid centre of mass, tank frame"
-    params = {"axis": Param(0, "0 for x, 1 for y (tank frame)", kind=int, low=0, high=1)}
 
     def read(self, simulation) -> float:
         state = simulation.state

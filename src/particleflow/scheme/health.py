@@ -74,7 +74,7 @@ class Health:
         """Raise on a hard failure or a soft one set to stop; return the warnings."""
         state, s = sim.state, sim.settings
         where = f"step {state.step} (t = {state.time:.6g} s)"
-        fluid = state.is_fluid
+        fluid = sim.fluid
         for name in ("position", "velocity", "pressure"):
             values = getattr(state, name)
             bad = ~np.isfinite(values.reshape(state.count, -1)).all(axis=1)
@@ -82,7 +82,7 @@ class Health:
                 raise SimulationError(f"{where}: non-finite {name} at "
                                       f"{np.count_nonzero(bad)} particles, "
                                       f"#{np.flatnonzero(bad)[:SHOWN].tolist()}")
-        found = []
+        found, warnings = [], []
         low, high = self._domain(state)
         outside = np.flatnonzero(fluid & ((state.position < low) | (state.position > high))
                                  .any(axis=1))
@@ -99,7 +99,7 @@ class Health:
                 raise SimulationError(message + limit)
             sim.remove_particles(outside)
             self.warnings["escape"] += 1
-            found.append(("escape", message + f"; removed ({gone} gone in all)"))
+            warnings.append(message + f"; removed ({gone} gone in all)")
             state, fluid = sim.state, sim.fluid
         info = sim.solve_info
         if info is not None and info.residual > self.ppe_residual:
@@ -116,12 +116,10 @@ class Health:
                                  f"{speed[fastest]:.4g} m/s at "
                                  f"{_particles([index], state.position)}; the bound needs "
                                  f"dt <= {self.courant * s.spacing / speed[fastest]:.3g} s)"))
-        warnings = []
         for kind, message in found:
-            if kind != "escape":
-                if (self.on_cfl if kind == "cfl" else self.on_ppe) == "stop":
-                    raise SimulationError(message)
-                self.warnings[kind] += 1
+            if (self.on_cfl if kind == "cfl" else self.on_ppe) == "stop":
+                raise SimulationError(message)
+            self.warnings[kind] += 1
             warnings.append(message)
         return warnings
 
