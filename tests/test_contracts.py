@@ -102,12 +102,13 @@ def test_divergence_of_a_linear_velocity_on_a_lattice(name):
 def test_source_vanishes_for_an_undisturbed_fluid_and_is_finite(name, dt, density):
     source = component("source", name)
     n0 = 6.0
+    inside = lambda: np.zeros(10, dtype=np.bool_)  # noqa: E731 - no kernel cut by a surface
     still = SourceInputs(density, dt, np.full(10, n0), n0, lambda: np.zeros(10),
-                         lambda: np.zeros(10))
+                         lambda: np.zeros(10), inside)
     assert np.allclose(source.rhs(still), 0.0)
     # converging at div u = -1: Dn/Dt = -n div u
     squeezed = SourceInputs(density, dt, np.full(10, 1.01 * n0), n0, lambda: np.full(10, -1.0),
-                            lambda: np.full(10, 1.01 * n0))
+                            lambda: np.full(10, 1.01 * n0), inside)
     rhs = np.asarray(source.rhs(squeezed))
     assert rhs.shape == (10,) and np.all(np.isfinite(rhs))
     # a compressed, converging fluid needs a positive pressure: lap P < 0

@@ -76,8 +76,27 @@ def test_the_compression_only_density_term_leaves_a_truncated_neighbourhood_alon
 
     n0, dt, rho = 10.0, 2e-4, 1000.0
     number_density = np.array([0.99, 1.0, 1.02]) * n0
-    inputs = SourceInputs(rho, dt, number_density, n0, lambda: np.zeros(3))
-    both = MixedSource(gamma=0.01).rhs(inputs)
+    inputs = SourceInputs(rho, dt, number_density, n0, lambda: np.zeros(3),
+                          truncated=lambda: np.zeros(3, dtype=np.bool_))
+    both = MixedSource(gamma=0.01, near_surface="correct").rhs(inputs)
     compression = MixedSource(gamma=0.01, density_error="compression").rhs(inputs)
     assert both[0] > 0.0 and compression[0] == 0.0
     assert compression[1] == 0.0 and compression[2] == pytest.approx(both[2])
+
+
+def test_the_density_term_skips_the_particles_whose_kernel_the_surface_cuts():
+    # the same rows, the first one's kernel reaching past the free surface: with
+    # near_surface = "skip" (the default) it gets no density term, the others keep theirs
+    from particleflow.core.interfaces import SourceInputs
+    from particleflow.models.source.mixed import MixedSource
+
+    n0, dt, rho = 10.0, 2e-4, 1000.0
+    number_density = np.array([0.99, 1.0, 1.02]) * n0
+    cut = np.array([True, False, False])
+    inputs = SourceInputs(rho, dt, number_density, n0, lambda: np.zeros(3),
+                          truncated=lambda: cut)
+    skip = MixedSource(gamma=0.01).rhs(inputs)
+    correct = MixedSource(gamma=0.01, near_surface="correct").rhs(inputs)
+    assert MixedSource().near_surface == "skip"
+    assert correct[0] > 0.0 and skip[0] == 0.0
+    assert skip[2] == pytest.approx(correct[2]) and skip[2] < 0.0

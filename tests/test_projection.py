@@ -20,10 +20,13 @@ VIOLENT = ["case.spacing=0.02", "geometry.tank.height=0.5", "geometry.tank.fill_
            "time.dt=1e-3", "time.end=3.0", "motion.amplitude=0.04", "output.progress_every=0"]
 
 
-def _dam_break_before_pressure(projection: dict, steps: int = 60):
+def _dam_break_before_pressure(projection: dict, steps: int = 60, surface: str = "zero"):
+    """The tiny dam break just before a pressure stage; the surface rows are Dirichlet rows
+    (``zero``) unless ``surface`` names another surface pressure model."""
     table = ", ".join(f"{k} = {v!r}".replace("'", '"') for k, v in projection.items())
     case = case_from_text(TINY_DAM_BREAK, [f"components.projection={{ {table} }}",
-                                           "components.source.gamma=0.0"])
+                                           "components.source.gamma=0.0",
+                                           f"components.surface_pressure.type={surface}"])
     sim = build_simulation(case)
     with single_threaded_blas():
         for _ in range(steps):
@@ -73,6 +76,32 @@ def test_exact_projection_without_stabilisation_leaves_no_divergence():
     sim.state.position = where  # the divergence at the positions the PPE was solved at
     after = sim.projection.divergence(sim, sim.state.velocity, target)
     assert np.linalg.norm(after) < 1e-4 * np.linalg.norm(before)
+
+
+def test_exact_projection_with_the_extrapolated_surface_is_an_orthogonal_projection():
+    # with the surface rows extrapolated (P = S P) the system is S^T A S: the corrected
+    # velocity is orthogonal to the range of G S, so S^T D u = 0 at every unknown row (and D u
+    # = 0 exactly at the rows no surface row leans on)
+    sim = _dam_break_before_pressure({"type": "exact", "stabilisation": 0.0},
+                                     surface="extrapolated")
+    sim.settings.clamp_negative_pressure = False
+    surface = sim.state.surface & sim.fluid
+    dirichlet = sim.state.surface & ~sim.fluid
+    transfer = sim.surface_pressure.extrapolation(sim, surface, dirichlet)
+    rows = sim.pressure_particles
+    target = sim.carries & ~dirichlet
+    before = sim.projection.divergence(sim, sim.state.velocity, target)[rows]
+    where = sim.state.position.copy()
+    sim.pipeline.stage("pressure")(sim)
+    sim.pipeline.stage("correction")(sim)
+    sim.state.position = where
+    after = sim.projection.divergence(sim, sim.state.velocity, target)[rows]
+    unknown = np.diff(transfer.tocsc().indptr) > 0
+    assert surface.sum() > 10 and unknown.sum() > 50
+    assert np.linalg.norm((transfer.T @ after)[unknown]) < 1e-4 * np.linalg.norm(
+        (transfer.T @ before)[unknown])
+    alone = unknown & (np.diff(transfer.tocsc().indptr) == 1)
+    assert np.abs(after[alone]).max() < 1e-4 * np.abs(before).max()
 
 
 def test_exact_projection_over_corrects_no_mode_by_more_than_its_bound():

@@ -1,8 +1,11 @@
 """Still water in the paper's tank at 20 mm for 2 s: the default models keep it calm, the
 paper's own (eq. 3 kernel in eq. 4, the vector surface test, the Laplacian PPE) do not.
 
-Measured mean fluid speed at 0.5 / 1.0 / 1.5 / 2.0 s: default 0.0070 / 0.0191 / 0.0230 /
-0.0196 m/s; paper preset 0.059 / 0.41 / 0.11 / 0.12 m/s; the bound is 0.05 m/s."""
+Measured mean fluid speed at 2.0 s: default 0.0010 m/s; with P = 0 on the surface particles
+(`surface_pressure` `zero`) 0.0168, and with eq. 7's density term next to the surface as well
+(the defaults before the surface was moved half a spacing out) 0.0196; paper preset 0.12 m/s.
+The paper's models fail the bound of 0.05 m/s, the surface at the particles the calm bound of
+0.004 m/s (docs/theory.md, "The free-surface pressure")."""
 
 from __future__ import annotations
 
@@ -18,6 +21,7 @@ from cases import EXAMPLES
 STILL_20MM = ["case.spacing=0.02", "geometry.tank.height=0.5", "geometry.tank.fill_depth=0.24",
               "time.dt=1e-3", "time.end=2.0", "motion.amplitude=0", "output.progress_every=0"]
 BOUND = 0.05
+CALM = 0.004
 
 
 def _mean_speed_at_the_end(extra):
@@ -30,7 +34,13 @@ def _mean_speed_at_the_end(extra):
 
 
 def test_still_water_stays_calm_with_the_default_models():
-    assert _mean_speed_at_the_end([]) < BOUND
+    assert _mean_speed_at_the_end([]) < CALM
+
+
+def test_still_water_with_the_surface_at_the_particles_fails_the_calm_bound():
+    speed = _mean_speed_at_the_end(["components.surface_pressure.type=zero",
+                                    "components.source.near_surface=correct"])
+    assert CALM < speed < BOUND
 
 
 @pytest.mark.slow

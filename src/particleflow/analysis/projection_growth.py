@@ -12,7 +12,9 @@ factor 1 - (1 - gamma) mu per step of its mode: beyond 2 the mode grows with alt
 between 1 and 2 it alternates while it decays. The matrices are built by applying the
 simulation's own components to unit fields, so any registered model is measured as it runs.
 
-This is for small cases (a few thousand particles): the matrices are dense.
+The free-surface particles are taken as Dirichlet rows (P = 0: the `zero` surface pressure),
+whatever the case's surface model: the spectrum is that of the projection over the fluid
+beneath the surface. This is for small cases (a few thousand particles): the matrices are dense.
 """
 
 from __future__ import annotations

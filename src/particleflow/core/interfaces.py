@@ -121,6 +121,9 @@ class SourceInputs:
     n0: float
     divergence: "callable"
     number_density_rate: "callable" = None
+    #: () -> (N,) bool: particles whose number-density neighbourhood holds a free-surface
+    #: particle (their n* is short of n0 by the missing fluid, not by expansion)
+    truncated: "callable" = None
 
 
 class Source(Component):
@@ -153,6 +156,26 @@ class FreeSurface(Component):
     @abstractmethod
     def detect(self, inputs: SurfaceInputs) -> np.ndarray:
         """Return an (N,) boolean mask."""
+
+
+class SurfacePressure(Component):
+    """The pressure the free-surface particles take in the PPE.
+
+    The free surface is where p = 0; a surface particle's centre lies about half a spacing
+    inside it. :meth:`extrapolation` returns None when the surface particles themselves take
+    P = 0 (Dirichlet rows, the paper's condition), or a sparse matrix S over the pressure rows,
+    the identity on the other rows and, on a surface particle's row, weights >= 0 adding up to
+    at most 1 over rows that are no surface particle: P = S P. The pressure stage then solves
+    the Galerkin-reduced system S^T A S, as for a wall model's extrapolation
+    (:meth:`Boundary.pressure_extrapolation`)."""
+
+    family = "surface_pressure"
+
+    @abstractmethod
+    def extrapolation(self, sim, surface: np.ndarray, dirichlet: np.ndarray):
+        """None, or S (CSR, pressure rows by pressure rows) for this step's ``surface`` mask
+        (fluid surface particles) and ``dirichlet`` mask (particles with P = 0, e.g. dry
+        walls), at the positions of the pressure stage."""
 
 
 class Boundary(Component):
@@ -279,6 +302,6 @@ class Shifting(Component):
 
 FAMILIES: dict[str, type[Component]] = {
     cls.family: cls
-    for cls in (Kernel, Gradient, Laplacian, Divergence, Source, FreeSurface, Boundary, Collision,
-                LinearSolver, Motion, Projection, Shifting)
+    for cls in (Kernel, Gradient, Laplacian, Divergence, Source, FreeSurface, SurfacePressure,
+                Boundary, Collision, LinearSolver, Motion, Projection, Shifting)
 }

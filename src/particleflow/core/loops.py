@@ -10,6 +10,20 @@ import numba as nb
 import numpy as np
 
 
+def neighbours_of(position, neighbors, re, kernel, members) -> np.ndarray:
+    """Particles with a neighbour in ``members`` within ``re`` (kernel weight > 0), and the
+    members themselves."""
+    from .specialise import specialise
+    from .templates import scalar_pair_sum, weight_term
+
+    everyone = np.ones(position.shape[0], dtype=np.bool_)
+    out = np.empty(position.shape[0])
+    specialise(scalar_pair_sum, kernel.weight, term=weight_term)(
+        position, position, neighbors.indptr, neighbors.indices, everyone,
+        np.ascontiguousarray(members, dtype=np.bool_), re, 1.0, out)
+    return (out > 0.0) | members
+
+
 @nb.njit(cache=True, inline="always")
 def squared_distance(position, i, j):
     """|r_j - r_i|^2 in any dimension."""

@@ -179,7 +179,7 @@ def _check_motion(motion, values: dict) -> None:
 
 
 def _components(raw: dict, registry: Registry, preset: str = "default") -> dict:
-    from ..models import PRESETS
+    from ..models import PRESETS, preset_entry
 
     if preset not in PRESETS:
         raise CaseError("scheme.preset", f"unknown preset {preset!r}; known: "
@@ -194,9 +194,10 @@ def _components(raw: dict, registry: Registry, preset: str = "default") -> dict:
             raise CaseError(join("components", family), suggest(family, families))
     components = {}
     for family in families:
-        table = tables.get(family, {"type": defaults[family]})
+        preset_table = preset_entry(defaults[family])
+        table = tables.get(family, preset_table)
         if isinstance(table, dict) and "type" not in table:
-            table = {"type": defaults[family], **table}
+            table = {**preset_table, **table}
         components[family] = registry.create(family, table, f"components.{family}")
     motion = raw.get("motion", {"type": defaults["motion"]})
     if isinstance(motion, dict) and "type" not in motion:

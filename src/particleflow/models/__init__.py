@@ -34,6 +34,8 @@ from .source.divergence import DivergenceSource
 from .source.higher_order import ErrorCompensatingSource, HigherOrderSource
 from .source.mixed import MixedSource
 from .source.pnd import NumberDensitySource
+from .surface_pressure.extrapolated import ExtrapolatedSurfacePressure
+from .surface_pressure.zero import ZeroSurfacePressure
 
 BUILTINS = (
     NonsingularKernel, KoshizukaKernel,
@@ -44,6 +46,7 @@ BUILTINS = (
     MixedSource, NumberDensitySource, DivergenceSource, HigherOrderSource,
     ErrorCompensatingSource,
     VectorFSurface, NumberDensitySurface, CombinedSurface,
+    ZeroSurfacePressure, ExtrapolatedSurfacePressure,
     WallDummyBoundary, ExtrapolatedWallBoundary,
     KoshizukaCollision, NoCollision, DynamicStabilisation,
     AmgCG, CG, DirectSolver,
@@ -64,6 +67,7 @@ DEFAULTS = {
     "divergence": "mps",
     "source": "mixed",
     "free_surface": "combined",
+    "surface_pressure": "extrapolated",
     "boundary": "wall-dummy",
     "collision": "koshizuka",
     "linear_solver": "amg-cg",
@@ -79,8 +83,9 @@ PAPER = {
     "gradient": "momentum-conserving",
     "laplacian": "koshizuka",
     "divergence": "mps",
-    "source": "mixed",
+    "source": {"type": "mixed", "near_surface": "correct"},
     "free_surface": "vector-f",
+    "surface_pressure": "zero",
     "boundary": "wall-dummy",
     "collision": "koshizuka",
     "linear_solver": "amg-cg",
@@ -91,6 +96,17 @@ PAPER = {
 
 #: What ``[scheme] preset`` names: the models a case gets for the families it does not name.
 PRESETS = {"default": DEFAULTS, "paper": PAPER}
+
+
+def preset_entry(entry) -> dict:
+    """A preset's entry for a family as a component table: a model's name, or a table with
+    its ``type`` and the parameters in which the preset departs from the model's defaults."""
+    return {"type": entry} if isinstance(entry, str) else dict(entry)
+
+
+def preset_name(entry) -> str:
+    """The model a preset's entry names."""
+    return preset_entry(entry)["type"]
 
 
 @hookimpl

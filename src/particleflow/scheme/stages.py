@@ -25,7 +25,7 @@ import scipy.sparse as sp
 
 from ..core.errors import SimulationError
 from ..core.interfaces import SourceInputs, SurfaceInputs
-from ..core.loops import number_density, number_density_rate
+from ..core.loops import neighbours_of, number_density, number_density_rate
 from ..core.neighbors import find_neighbors
 
 
@@ -124,10 +124,10 @@ def _shift_diagonal(indptr, indices, data, free, shift):
 
 
 def _reduce(matrix, rhs, free, transfer, head):
-    """The PPE over the fluid rows when the walls' pressure is T P + h (Boundary.
-    pressure_extrapolation): T^T A T, T^T (b - A h); the wall rows keep their place as
-    decoupled rows with P = 0 (same size and order every step: the AMG hierarchy is reused),
-    and ``restore`` maps the solution back to every row."""
+    """The PPE over the rows that stay unknowns when the others' pressure is T P + h (a wall
+    model's or the surface model's extrapolation): T^T A T, T^T (b - A h); the extrapolated
+    rows keep their place as decoupled rows with P = 0 (same size and order every step: the
+    AMG hierarchy is reused), and ``restore`` maps the solution back to every row."""
     reduced = (transfer.T @ (matrix @ transfer)).tocsr()
     unknown = np.diff(transfer.tocsc().indptr) > 0  # the rows whose columns T keeps
     free = free & unknown
@@ -143,8 +143,29 @@ def _reduce(matrix, rhs, free, transfer, head):
     return reduced, reduced_rhs, free, restore
 
 
+def _surface_condition(sim, dirichlet):
+    """The surface model's map S of the fluid surface rows (None: P = 0 there, Dirichlet)."""
+    fluid_surface = sim.state.surface & sim.fluid & ~dirichlet
+    return sim.surface_pressure.extrapolation(sim, fluid_surface, dirichlet), fluid_surface
+
+
+def _transfer(sim, dirichlet, surface_map):
+    """P over the rows as T P + h: the wall model's extrapolation after the surface's, or
+    None when every row is its own unknown."""
+    walls = sim.boundary.pressure_extrapolation(sim, dirichlet)
+    if walls is None:
+        return None if surface_map is None else (surface_map, np.zeros(surface_map.shape[0]))
+    transfer, head = walls
+    return (transfer, head) if surface_map is None else ((transfer @ surface_map).tocsr(), head)
+
+
 def pressure(sim) -> None:
     """Assemble and solve the PPE (eq. 7) for P^{n+1} over the pressure-carrying particles.
+
+    The free-surface particles are Dirichlet rows (P = 0) or, with a surface model that
+    extrapolates them (``surface_pressure``), functions of the rows beneath: P = S P. Dry
+    walls are Dirichlet rows either way. A wall model's extrapolation (P_walls = T P + h)
+    composes with S, and the system solved is the Galerkin-reduced (TS)^T A (TS).
 
     With a quasi-compressibility alpha (``settings.compressibility``, after Tanaka & Masunaga
     2010) the free rows solve  -lap P + c P = -source + c P^n,  c = rho alpha / dt^2: the
@@ -157,25 +178,32 @@ def pressure(sim) -> None:
     state, s = sim.state, sim.settings
     start = time.perf_counter()
     rows = sim.pressure_particles
-    dirichlet = state.surface.copy()
+    dirichlet = state.surface & ~sim.fluid
+    surface_map, fluid_surface = _surface_condition(sim, dirichlet)
+    if surface_map is None:
+        dirichlet = state.surface.copy()
     matrix, anchored = _assemble(sim, dirichlet)
-    floating = _floating(matrix, anchored)
+    floating = _floating(matrix, anchored | (fluid_surface[rows] & (surface_map is not None)))
     if floating.any():
         # isolated drops that no surface test caught: P = 0, like the surface
         dirichlet[rows[floating]] = True
         matrix, anchored = _assemble(sim, dirichlet)
+        if surface_map is not None:
+            surface_map, fluid_surface = _surface_condition(sim, dirichlet)
     free = ~dirichlet[rows]
     inputs = SourceInputs(
         s.density, s.dt, state.number_density, sim.n0["number_density"],
         lambda: sim.projection.divergence(sim, state.velocity, sim.carries & ~dirichlet),
         lambda: number_density_rate(state.position, state.velocity, sim.neighbors,
-                                    s.radii["number_density"], sim.kernel))
+                                    s.radii["number_density"], sim.kernel),
+        lambda: neighbours_of(state.position, sim.neighbors, s.radii["number_density"],
+                              sim.kernel, state.surface & sim.fluid))
     rhs = np.where(free, -np.asarray(sim.source.rhs(inputs))[rows], 0.0)
     if s.compressibility > 0.0:
         shift = s.density * s.compressibility / s.dt**2
         _shift_diagonal(matrix.indptr, matrix.indices, matrix.data, free, shift)
         rhs += np.where(free, shift * state.pressure[rows], 0.0)
-    extrapolation = sim.boundary.pressure_extrapolation(sim, dirichlet)
+    extrapolation = _transfer(sim, dirichlet, surface_map)
     if extrapolation is not None:
         matrix, rhs, free, restore = _reduce(matrix, rhs, free, *extrapolation)
     sim.timings["ppe_assembly"] = time.perf_counter() - start

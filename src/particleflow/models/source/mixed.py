@@ -11,6 +11,9 @@ class MixedSource(Source):
 
     The paper gives no gamma; MLParticle-SJTU papers use 0.01-0.05. Default 0.01: mostly the
     smooth divergence term, with a small density term that stops the drift of n away from n0.
+    ``near_surface = "skip"`` (the default; the paper preset has ``"correct"``) leaves the
+    density term out for the particles whose kernel holds a free-surface particle: their n* is
+    short of n0 by the fluid missing above them, not by expansion.
     """
 
     name = "mixed"
@@ -18,12 +21,19 @@ class MixedSource(Source):
     params = {"gamma": Param(0.01, "weight of the number-density term", low=0.0, high=1.0),
               "density_error": Param("two-sided", "which n* - n0 the density term corrects: "
                                      "both signs, or compression only (n* > n0)", kind=str,
-                                     choices=("two-sided", "compression"))}
+                                     choices=("two-sided", "compression")),
+              "near_surface": Param("skip", "the density term where the kernel is cut by the "
+                                    "free surface: correct (eq. 7 everywhere) or skip", kind=str,
+                                    choices=("correct", "skip"))}
 
     def rhs(self, inputs):
         divergence_part = inputs.density / inputs.dt * inputs.divergence()
         error = inputs.number_density - inputs.n0
         if self.density_error == "compression":
             error = np.maximum(error, 0.0)
+        if self.near_surface == "skip":
+            # next to the surface n* < n0 because fluid is missing from the kernel, not because
+            # the fluid expanded: eq. 7 would pull those rows down by rho g l0 (docs/theory.md)
+            error = np.where(inputs.truncated(), 0.0, error)
         density_part = inputs.density / inputs.dt**2 * error / inputs.n0
         return (1.0 - self.gamma) * divergence_part - self.gamma * density_part

@@ -1,0 +1,1 @@
+"""The pressure of the free-surface particles in the PPE."""
