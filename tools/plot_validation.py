@@ -141,8 +141,11 @@ def difference(args) -> None:
     first, second = read_probes(args.runs[0]), read_probes(args.runs[1])
     n = min(first["time"].size, second["time"].size)
     t = first["time"][:n]
+    # the probes every run has (case files of one study may add gauges of their own)
+    names = set.intersection(*({p["name"] for p in _manifest(run)["case"]["probes"]}
+                               for run in args.runs))
     probes = [p for p in _manifest(args.runs[0])["case"]["probes"]
-              if p["type"] in ("pressure", "elevation", "runup")]
+              if p["type"] in ("pressure", "elevation", "runup") and p["name"] in names]
     print("| window (s) | " + " | ".join(
         f"{p['name']}: max diff / max ({'Pa' if p['type'] == 'pressure' else 'm'})"
         for p in probes) + " |")
@@ -166,8 +169,11 @@ def summary(args) -> None:
     """One row per run: the largest value of every probe after ``--after`` s (a markdown table);
     pressures first averaged over ``--smooth`` s (0: the raw per-step values)."""
     labels = args.labels or [Path(r).name for r in args.runs]
+    # the probes every run has (case files of one study may add gauges of their own)
+    names = set.intersection(*({p["name"] for p in _manifest(run)["case"]["probes"]}
+                               for run in args.runs))
     probes = [p for p in _manifest(args.runs[0])["case"]["probes"]
-              if p["type"] in ("pressure", "elevation", "runup")]
+              if p["type"] in ("pressure", "elevation", "runup") and p["name"] in names]
     print("| run | " + " | ".join(f"{p['name']} max ({'kPa' if p['type'] == 'pressure' else 'm'})"
                                    for p in probes) + " |")
     print("|---" * (len(probes) + 1) + "|")
