@@ -13,7 +13,8 @@ from ...core.templates import weight_rows
 class ExtrapolatedSurfacePressure(SurfacePressure):
     """A particle stands for a cell of size l0, so the free surface lies about l0/2 beyond the
     centre of a surface particle s, where p = 0 (not at the centre, as with ``zero``). Along
-    the inward normal n (minus the vector F of eq. 8, normalised) the depth below the surface
+    the inward normal n (minus the vector F of eq. 8 over the fluid and the wet walls,
+    normalised; dry walls above the water would tilt it at the walls) the depth below the surface
     is zeta_s = d l0 for s (d: ``surface_distance``) and zeta_j = zeta_s + (r_j - r_s) . n for
     a fluid neighbour j; with p linear in the depth, each neighbour at least twice as deep as s
     gives P_s = P_j zeta_s / zeta_j, and s takes their average weighed by the kernel:
