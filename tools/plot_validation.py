@@ -75,6 +75,22 @@ def dam_break(args) -> None:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     _save(figure, args.out)
+    # the run at the experiment's own times (linear interpolation of the probe series)
+    # (only the experiment's times the run reaches)
+    rows = [("T = t sqrt(2g/a)", front["T"], np.sqrt(2 * g / a), "front Z, Martin & Moyce",
+             front["Z"], probes["front"] / a)]
+    if "column" in probes:
+        rows.append(("tau = t sqrt(g/a)", height["tau"], np.sqrt(g / a),
+                     "column eta, Martin & Moyce", height["eta"], probes["column"] / (2 * a)))
+    for scale, times, rate, label, measured, series in rows:
+        reached = times / rate <= probes["time"][-1]
+        times, measured = times[reached], measured[reached]
+        simulated = np.interp(times / rate, probes["time"], series)
+        print(f"| {scale} | " + " | ".join(f"{x:.2f}" for x in times) + " |")
+        print("|---" * (len(times) + 1) + "|")
+        print(f"| {label} | " + " | ".join(f"{x:.2f}" for x in measured) + " |")
+        print(f"| {label.split(',')[0]}, particleflow | "
+              + " | ".join(f"{x:.2f}" for x in simulated) + " |")
 
 
 def _smoothed(table, name: str, seconds: float) -> np.ndarray:
