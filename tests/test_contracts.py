@@ -7,13 +7,15 @@ import pytest
 import scipy.sparse as sp
 from hypothesis import given, settings, strategies as st
 
-from particleflow.core.interfaces import FAMILIES, SourceInputs, SurfaceInputs
+from particleflow.core.interfaces import (FAMILIES, CollisionInputs, Neighbourhood, SourceInputs,
+                                         SurfaceInputs)
 from particleflow.core.lattice import (laplacian_lambda, reference_number_density,
                                        surface_vector_norm)
 from particleflow.core.loops import number_density
 from particleflow.core.state import DUMMY, FLUID, WALL
 
-from particleflow.testing import REGISTRY, component, find_neighbors, interior, lattice, registered
+from particleflow.testing import (REGISTRY, component, find_neighbors, interior, lattice,
+                                 neighbourhood, registered)
 
 SPACING = 0.01
 
@@ -80,9 +82,8 @@ def _regular_lattice():
 def test_gradient_of_a_constant_vanishes_inside_a_lattice(name):
     kernel, points, re, neighbors, n0, inside = _regular_lattice()
     gradient = component("gradient", name)
-    n0 = gradient.reference_density(kernel, 2, SPACING, re)
-    out = gradient.apply(points, np.full(len(points), 5.0), neighbors, inside,
-                         np.ones(len(points), bool), re, n0, kernel)
+    hood = neighbourhood(points, SPACING, re, kernel, gradient, neighbors)
+    out = gradient.apply(hood, np.full(len(points), 5.0), inside, np.ones(len(points), bool))
     assert out.shape == points.shape
     assert np.abs(out[inside]).max() < 1e-8 * 5.0 / SPACING
     assert np.all(out[~inside] == 0.0)
@@ -92,7 +93,8 @@ def test_gradient_of_a_constant_vanishes_inside_a_lattice(name):
 def test_divergence_of_a_linear_velocity_on_a_lattice(name):
     kernel, points, re, neighbors, n0, inside = _regular_lattice()
     velocity = points @ np.array([[0.7, 0.2], [-0.4, 1.5]])  # div = 0.7 + 1.5
-    out = component("divergence", name).apply(points, velocity, neighbors, inside, re, n0, kernel)
+    hood = Neighbourhood(points, neighbors, re, n0, kernel)
+    out = component("divergence", name).apply(hood, velocity, inside)
     assert np.allclose(out[inside], 2.2, rtol=1e-10)
 
 
@@ -216,7 +218,8 @@ def test_collision_keeps_separated_pairs_and_never_brings_pairs_closer(name):
     kind = np.full(4, FLUID, dtype=np.int8)
     neighbors = find_neighbors(points, 2.1 * SPACING)
     before = velocity.copy()
-    component("collision", name).apply(points, velocity, kind, neighbors, 1e-4, SPACING)
+    component("collision", name).apply(CollisionInputs(points, velocity, kind, neighbors, 1e-4,
+                                                       SPACING))
     assert np.array_equal(velocity[2:], before[2:])  # l0 apart: untouched
     approach_before = before[0, 0] - before[1, 0]
     approach_after = velocity[0, 0] - velocity[1, 0]

@@ -16,9 +16,10 @@ import numpy as np
 import pytest
 from hypothesis import assume, given, settings, strategies as st
 
-from particleflow.core.lattice import reference_number_density
 
-from particleflow.testing import component, find_neighbors, interior, lattice, registered
+from particleflow.core.interfaces import Neighbourhood
+from particleflow.testing import (component, find_neighbors, interior, lattice, neighbourhood,
+                                 registered)
 
 FLOOR = 1e-9
 GRADIENT_SLOPE = 30.0
@@ -41,12 +42,11 @@ def test_gradient_of_a_linear_field(kernel_name, gradient_name, slope, offset, s
     re = 2.1 * spacing
     neighbors = find_neighbors(points, re)
     gradient = component("gradient", gradient_name)
-    n0 = gradient.reference_density(kernel, 2, spacing, re)
+    hood = neighbourhood(points, spacing, re, kernel, gradient, neighbors)
     inside = interior(points, spacing, re)
     a = np.array(slope)
     field = points @ a + offset * spacing * np.hypot(*a)
-    out = gradient.apply(points, field, neighbors, inside, np.ones(len(points), bool), re, n0,
-                         kernel)
+    out = gradient.apply(hood, field, inside, np.ones(len(points), bool))
     error = np.linalg.norm(out[inside] - a, axis=1)
     scale = np.linalg.norm(a) + np.abs(field[inside]) / spacing
     assert np.all(error <= (FLOOR + GRADIENT_SLOPE * perturbation) * scale + 1e-12)
@@ -66,17 +66,15 @@ def test_laplacian_of_a_quadratic_field(kernel_name, laplacian_name, coefficient
     points = lattice(13, spacing, perturbation, seed)
     re = ratio * spacing
     neighbors = find_neighbors(points, re)
-    n0 = reference_number_density(kernel, 2, spacing, re)
     laplacian = component("laplacian", laplacian_name)
-    lam = laplacian.reference_lambda(kernel, 2, spacing, re)
+    hood = neighbourhood(points, spacing, re, kernel, laplacian, neighbors)
     inside = interior(points, spacing, re)
     a, b, c = coefficients
     centre = points.mean(axis=0)
     x, y = (points - centre).T
     field = a * x**2 + b * y**2 + c * x * y
     exact = 2 * (a + b)
-    out = laplacian.apply(points, field[:, None], neighbors, inside, np.ones(len(points), bool),
-                          re, n0, lam, kernel)[:, 0]
+    out = laplacian.apply(hood, field[:, None], inside, np.ones(len(points), bool))[:, 0]
     grad = np.hypot(2 * a * x + c * y, 2 * b * y + c * x)
     scale = abs(exact) + np.abs(a) + np.abs(b) + np.abs(c) + grad[inside] / spacing
     assert np.all(np.abs(out[inside] - exact) <= (FLOOR + LAPLACIAN_SLOPE * perturbation) * scale + 1e-12)
@@ -92,8 +90,8 @@ def test_pair_form_gradients_sum_to_zero(gradient_name, pressures, spacing, pert
     neighbors = find_neighbors(points, re)
     everyone = np.ones(len(points), bool)
     field = np.array(pressures)
-    out = component("gradient", gradient_name).apply(points, field, neighbors, everyone,
-                                                     everyone, re, 1.0, kernel)
+    hood = Neighbourhood(points, neighbors, re, 1.0, kernel)
+    out = component("gradient", gradient_name).apply(hood, field, everyone, everyone)
     magnitude = np.abs(out).sum() + 1e-300
     assert np.all(np.abs(out.sum(axis=0)) <= 1e-12 * magnitude)
 
@@ -113,11 +111,10 @@ def test_the_corrected_gradient_is_exact_for_linear_fields_up_to_the_edge(
     a = np.array(slope)
     field = points @ a + offset * spacing * np.hypot(*a)
     gradient = component("gradient", "corrected", pair="difference")
-    n0 = gradient.reference_density(kernel, 2, spacing, re)
-    out = gradient.apply(points, field, neighbors, everyone, everyone, re, n0, kernel)
+    hood = neighbourhood(points, spacing, re, kernel, gradient, neighbors)
+    out = gradient.apply(hood, field, everyone, everyone)
     assert np.allclose(out, a, rtol=0.0, atol=1e-8 * np.linalg.norm(a))
-    plain = component("gradient", "momentum-conserving").apply(points, field, neighbors, everyone,
-                                                               everyone, re, n0, kernel)
+    plain = component("gradient", "momentum-conserving").apply(hood, field, everyone, everyone)
     assert np.linalg.norm(plain - a, axis=1).max() > 0.1 * np.linalg.norm(a)
 
 
@@ -142,7 +139,7 @@ def test_the_literal_cmps_pair_term_cancels_a_linear_gradient():
             literal += (field[i] + field[j] - low[i] - low[j]) * r / (r @ r)
     assert np.linalg.norm(literal) < 1e-9 * 9810.0
     kernel = component("kernel", "nonsingular")
-    n0 = component("gradient", "cmps").reference_density(kernel, 2, spacing, re)
-    registered_form = component("gradient", "cmps").apply(points, field, neighbors, inside,
-                                                         everyone, re, n0, kernel)
+    cmps = component("gradient", "cmps")
+    hood = neighbourhood(points, spacing, re, kernel, cmps, neighbors)
+    registered_form = cmps.apply(hood, field, inside, everyone)
     assert np.allclose(registered_form[inside], [0.0, -9810.0], rtol=1e-9, atol=1e-6)

@@ -100,3 +100,28 @@ def test_the_density_term_skips_the_particles_whose_kernel_the_surface_cuts():
     assert MixedSource().near_surface == "skip"
     assert correct[0] > 0.0 and skip[0] == 0.0
     assert skip[2] == pytest.approx(correct[2]) and skip[2] < 0.0
+
+
+@pytest.mark.parametrize("name", ["mixed", "higher-order"])
+def test_a_relaxation_time_makes_the_density_term_as_stiff_at_any_dt(name):
+    # lap P = rhs and u -= dt/rho grad P change div u by -dt/rho rhs in a step, and n by
+    # n dt^2/rho rhs: the density error taken out per second is dt/rho rhs. With gamma fixed
+    # that doubles when dt halves; with a relaxation time it stays the same
+    from particleflow.core.interfaces import SourceInputs
+    from particleflow.testing import component
+
+    n0, rho, tau = 10.0, 1000.0, 0.02
+    number_density = np.array([1.0, 1.02, 0.97]) * n0
+
+    def error_removed_per_second(source, dt):
+        inputs = SourceInputs(rho, dt, number_density, n0, lambda: np.zeros(3),
+                              lambda: np.zeros(3), lambda: np.zeros(3, dtype=np.bool_))
+        return dt / rho * source.rhs(inputs)
+
+    relaxed = component("source", name, relaxation_time=tau)
+    fixed = component("source", name, gamma=0.01)
+    assert relaxed.weight(1e-4) == pytest.approx(1e-4 / tau)
+    assert np.allclose(error_removed_per_second(relaxed, 2e-4),
+                       error_removed_per_second(relaxed, 1e-4), rtol=1e-12, atol=0.0)
+    halved = error_removed_per_second(fixed, 1e-4)[1:] / error_removed_per_second(fixed, 2e-4)[1:]
+    assert np.allclose(halved, 2.0)

@@ -141,14 +141,11 @@ def test_exact_projection_matrix_is_the_normal_matrix_of_the_gradient():
     import scipy.sparse as sp
 
     sim = _dam_break_before_pressure({"type": "exact", "stabilisation": 0.0})
-    s = sim.settings
-    g = sim.gradient.matrix(sim.state.position, sim.neighbors, sim.fluid, sim.carries,
-                            s.radii["gradient"], sim.n0["pressure_gradient"], sim.kernel)
+    hood = sim.neighbourhood("gradient")
+    g = sim.gradient.matrix(hood, sim.fluid, sim.carries)
     # the matrix rows are the operator the correction applies
     pressure = np.random.default_rng(5).random(sim.state.count) * sim.carries
-    applied = sim.gradient.apply(sim.state.position, pressure, sim.neighbors, sim.fluid,
-                                 sim.carries, s.radii["gradient"], sim.n0["pressure_gradient"],
-                                 sim.kernel)
+    applied = sim.gradient.apply(hood, pressure, sim.fluid, sim.carries)
     assert np.allclose(g @ pressure, applied.ravel(), rtol=0, atol=1e-12 * np.abs(applied).max())
     matrix, _ = stages._assemble(sim, sim.state.surface)
     rows = sim.pressure_particles

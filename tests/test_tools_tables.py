@@ -8,11 +8,11 @@ from pathlib import Path
 
 from particleflow.cli import main
 
-HEADER = "id,kind,status,geometry.tank.baffles.h_over_d,geometry.tank.baffles.w_over_L,peak_P1_Pa,roof_hit,error\n"
+HEADER = "id,variation,status,geometry.tank.baffles.h_over_d,geometry.tank.baffles.w_over_L,peak_P1_Pa,roof_hit,error\n"
 
 
-def _table(path: Path, lines: list[str]) -> str:
-    path.write_text(HEADER + "".join(line + "\n" for line in lines))
+def _table(path: Path, lines: list[str], header: str = HEADER) -> str:
+    path.write_text(header + "".join(line + "\n" for line in lines))
     return str(path)
 
 
@@ -33,6 +33,18 @@ def test_sweep_table_fractions_merging_and_missing_cells(tmp_path, capsys):
     assert lines[3] == "| 0.4 | - | - |"
     assert main(["table", "sweep", first, second, "roof_hit"]) == 0
     assert "| 0.2 | no | yes |" in capsys.readouterr().out
+
+
+def test_a_table_of_an_older_version_with_a_kind_column_reads_the_same(tmp_path, capsys):
+    rows = ["base,base,finished,,,2000.0,True,",
+            "h_over_d=0.2_w_over_L=0.1,grid,finished,0.2,0.1,1000.0,False,"]
+    new = _table(tmp_path / "new.csv", rows)
+    old = _table(tmp_path / "old.csv", rows, HEADER.replace("variation", "kind"))
+    printed = []
+    for table in (new, old):
+        assert main(["table", "sweep", table, "peak_P1_Pa", "--fraction"]) == 0
+        printed.append(capsys.readouterr().out)
+    assert printed[0] == printed[1] and "| 0.2 | 0.50 |" in printed[0]
 
 
 def test_sweep_table_refuses_a_fraction_without_a_base(tmp_path, capsys):

@@ -8,8 +8,7 @@ lattices; tests/test_operators.py bounds these ratios (GRADIENT_SLOPE, LAPLACIAN
 
 import numpy as np
 
-from particleflow.core.lattice import reference_number_density
-from particleflow.testing import component, find_neighbors, interior, lattice, registered
+from particleflow.testing import component, interior, lattice, neighbourhood, registered
 
 
 def main(samples: int = 40, spacing: float = 0.01) -> None:
@@ -27,10 +26,9 @@ def main(samples: int = 40, spacing: float = 0.01) -> None:
                 inside = interior(points, spacing, re)
                 a = rng.normal(size=2)
                 field = points @ a + rng.uniform(-10, 10) * spacing * np.hypot(*a)
-                out = component("gradient", gradient_name).apply(
-                    points, field, find_neighbors(points, re), inside, everyone, re,
-                    component("gradient", gradient_name).reference_density(kernel, 2, spacing, re),
-                    kernel)
+                gradient = component("gradient", gradient_name)
+                out = gradient.apply(neighbourhood(points, spacing, re, kernel, gradient), field,
+                                     inside, everyone)
                 error = np.linalg.norm(out[inside] - a, axis=1)
                 scale = np.linalg.norm(a) + np.abs(field[inside]) / spacing
                 worst = max(worst, (error / scale / delta).max())
@@ -47,10 +45,8 @@ def main(samples: int = 40, spacing: float = 0.01) -> None:
                 a, b, c = rng.uniform(-5, 5, 3)
                 x, y = (points - points.mean(axis=0)).T
                 field = a * x**2 + b * y**2 + c * x * y
-                out = laplacian.apply(
-                    points, field[:, None], find_neighbors(points, re), inside, everyone, re,
-                    reference_number_density(kernel, 2, spacing, re),
-                    laplacian.reference_lambda(kernel, 2, spacing, re), kernel)[:, 0]
+                out = laplacian.apply(neighbourhood(points, spacing, re, kernel, laplacian),
+                                      field[:, None], inside, everyone)[:, 0]
                 grad = np.hypot(2 * a * x + c * y, 2 * b * y + c * x)
                 scale = abs(2 * (a + b)) + abs(a) + abs(b) + abs(c) + grad[inside] / spacing
                 worst = max(worst, (np.abs(out[inside] - 2 * (a + b)) / scale / delta).max())

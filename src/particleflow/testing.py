@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .core.interfaces import Neighbourhood
+from .core.lattice import laplacian_lambda, reference_number_density
 from .core.neighbors import find_neighbors
 from .registry import default_registry
 
@@ -71,5 +73,25 @@ def interior(points: np.ndarray, spacing: float, reach: float) -> np.ndarray:
     return np.all((points > low + margin) & (points < high - margin), axis=1)
 
 
+def neighbourhood(points: np.ndarray, spacing: float, re: float, kernel, operator=None,
+                  neighbors=None) -> Neighbourhood:
+    """The bundle an operator sums over on ``points`` (a lattice of ``spacing``): n0 and lambda
+    the ``operator``'s own (:meth:`~particleflow.core.interfaces.Gradient.reference_density`,
+    :meth:`~particleflow.core.interfaces.Laplacian.reference_lambda`) where it has them, else
+    the kernel's."""
+    dim = points.shape[1]
+    if hasattr(operator, "reference_density"):
+        n0 = operator.reference_density(kernel, dim, spacing, re)
+    else:
+        n0 = reference_number_density(kernel, dim, spacing, re)
+    if hasattr(operator, "reference_lambda"):
+        lam = operator.reference_lambda(kernel, dim, spacing, re)
+    else:
+        lam = laplacian_lambda(kernel, dim, spacing, re)
+    if neighbors is None:
+        neighbors = find_neighbors(points, re)
+    return Neighbourhood(points, neighbors, re, n0, kernel, lam)
+
+
 __all__ = ["REGISTRY", "TINY_DAM_BREAK", "registered", "component", "lattice", "interior",
-           "find_neighbors"]
+           "find_neighbors", "neighbourhood"]

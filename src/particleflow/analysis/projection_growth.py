@@ -52,15 +52,14 @@ def prepare(sim) -> None:
 def gradient_matrix(sim, columns: np.ndarray) -> np.ndarray:
     """Dense (fluid count x D, len(columns)): <grad P> at the fluid for P = 1 at each column's
     particle (0 elsewhere)."""
-    state, s = sim.state, sim.settings
+    state = sim.state
     fluid = np.flatnonzero(sim.fluid)
     out = np.empty((fluid.size * state.position.shape[1], columns.size))
     field = np.zeros(state.count)
+    hood = sim.neighbourhood("gradient")
     for c, particle in enumerate(columns):
         field[particle] = 1.0
-        gradient = sim.gradient.apply(state.position, field, sim.neighbors, sim.fluid,
-                                      sim.carries, s.radii["gradient"],
-                                      sim.n0["pressure_gradient"], sim.kernel)
+        gradient = sim.gradient.apply(hood, field, sim.fluid, sim.carries)
         out[:, c] = gradient[fluid].ravel()
         field[particle] = 0.0
     return out
@@ -120,7 +119,8 @@ def projection_spectrum(sim, gamma: float | None = None,
         values, vectors = sla.eigs(operator, k=count, which="LR", tol=1e-6)
     order = np.argsort(-values.real)
     if gamma is None:
-        gamma = float(getattr(sim.source, "gamma", 0.0))
+        weight = getattr(sim.source, "weight", None)
+        gamma = float(weight(sim.settings.dt)) if weight is not None else 0.0
     return ProjectionSpectrum(values[order], vectors[:, order], free_particles, gamma)
 
 
@@ -184,7 +184,8 @@ def step_map(sim, gamma: float | None = None) -> np.ndarray:
     eigenvalues are the growth factors per step of the coupled pressure-velocity update;
     modulus above 1 grows, a negative real part alternates."""
     if gamma is None:
-        gamma = float(getattr(sim.source, "gamma", 0.0))
+        weight = getattr(sim.source, "weight", None)
+        gamma = float(weight(sim.settings.dt)) if weight is not None else 0.0
     matrix, free_particles = ppe_matrix(sim)
     g = gradient_matrix(sim, free_particles)
     d = divergence_matrix(sim, free_particles)

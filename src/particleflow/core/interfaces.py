@@ -1,12 +1,20 @@
 """The families of components: one abstract interface each, with its contract.
 
-The operators work on whole arrays and hand compiled functions to compiled loops, so choosing a
-model by name costs nothing per particle. Arguments shared by the operators:
+One style for every family: a model's method takes one bundle of what it reads first, then the
+arrays it acts on. The bundles (core/bundles.py):
 
-- ``position`` (N, D) float64, ``neighbors`` a :class:`~particleflow.core.neighbors.Neighbors`
-  (CSR lists, each containing every particle within the search radius),
-- ``re`` the radius of influence in metres, ``n0`` the reference number density at ``re``,
-- ``kernel`` the :class:`Kernel` whose compiled ``weight`` the loops call.
+- :class:`Neighbourhood` for the operators (gradient, Laplacian, divergence): the positions
+  ``position`` (N, D) float64, the ``neighbors`` (a :class:`~particleflow.core.neighbors.Neighbors`,
+  CSR lists holding every particle within the search radius), the radius of influence ``re`` in
+  metres, the reference number density ``n0`` at ``re``, the ``kernel`` whose compiled
+  ``weight`` the loops call, and the Laplacian's ``lam`` (eq. 6);
+- :class:`SourceInputs` (PPE source), :class:`SurfaceInputs` (free surface) and
+  :class:`CollisionInputs` (collision);
+- the simulation itself, during its stage, for the families that work on the whole step
+  (projection, surface pressure, shifting, a wall model's extrapolation).
+
+The operators work on whole arrays and hand compiled functions to compiled loops, so choosing a
+model by name costs nothing per particle.
 """
 
 from __future__ import annotations
@@ -16,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .bundles import CollisionInputs, Neighbourhood, SourceInputs, SurfaceInputs
 from .component import Component
 from .lattice import laplacian_lambda, reference_number_density
 
@@ -65,8 +74,8 @@ class Gradient(Component):
     family = "gradient"
 
     @abstractmethod
-    def apply(self, position, field, neighbors, target, carries, re, n0, kernel) -> np.ndarray:
-        """Return an (N, D) array; ``n0`` is :meth:`reference_density` at ``re``."""
+    def apply(self, hood: Neighbourhood, field, target, carries) -> np.ndarray:
+        """Return an (N, D) array; ``hood.n0`` is :meth:`reference_density` at ``hood.re``."""
 
     def reference_density(self, kernel, dimensions, spacing, re) -> float:
         """The n0 that eq. 4 divides by: the kernel's, unless the model weighs pairs its own way."""
@@ -79,11 +88,11 @@ class Laplacian(Component):
     family = "laplacian"
 
     @abstractmethod
-    def apply(self, position, field, neighbors, target, include, re, n0, lam, kernel) -> np.ndarray:
+    def apply(self, hood: Neighbourhood, field, target, include) -> np.ndarray:
         """Laplacian of ``field`` (shape (N, C)) at the ``target`` particles, over ``include``."""
 
     @abstractmethod
-    def matrix(self, position, neighbors, unknown, dirichlet, re, n0, lam, kernel):
+    def matrix(self, hood: Neighbourhood, unknown, dirichlet):
         """The matrix A = -lap over the pressure-carrying particles, as CSR arrays.
 
         ``unknown[i]`` is the row of particle i (-1 for particles that carry no pressure); rows
@@ -94,7 +103,7 @@ class Laplacian(Component):
         """
 
     def reference_lambda(self, kernel, dimensions, spacing, re) -> float:
-        """The lambda that eq. 5 divides by (``lam`` above): eq. 6's, unless the model
+        """The lambda that eq. 5 divides by (``hood.lam``): eq. 6's, unless the model
         normalises its pairs its own way."""
         return laplacian_lambda(kernel, dimensions, spacing, re)
 
@@ -105,25 +114,8 @@ class Divergence(Component):
     family = "divergence"
 
     @abstractmethod
-    def apply(self, position, velocity, neighbors, target, re, n0, kernel) -> np.ndarray:
+    def apply(self, hood: Neighbourhood, velocity, target) -> np.ndarray:
         """Return an (N,) array."""
-
-
-@dataclass
-class SourceInputs:
-    """What a PPE source term may use, at the predicted state (r*, u*). ``divergence`` (the
-    projection's <div u*>) and ``number_density_rate`` (Dn*/Dt, the exact derivative of the
-    number density as the particles move with u*) are computed only when asked for."""
-
-    density: float
-    dt: float
-    number_density: np.ndarray
-    n0: float
-    divergence: "callable"
-    number_density_rate: "callable" = None
-    #: () -> (N,) bool: particles whose number-density neighbourhood holds a free-surface
-    #: particle (their n* is short of n0 by the missing fluid, not by expansion)
-    truncated: "callable" = None
 
 
 class Source(Component):
@@ -134,18 +126,6 @@ class Source(Component):
     @abstractmethod
     def rhs(self, inputs: SourceInputs) -> np.ndarray:
         """Return the (N,) right-hand side in Pa/m^2."""
-
-
-@dataclass
-class SurfaceInputs:
-    position: np.ndarray
-    number_density: np.ndarray
-    neighbors: object
-    kind: np.ndarray
-    re: float
-    n0: float
-    kernel: Kernel
-    reference_vector_norm: float  # |F0| of a particle at a flat free surface of the lattice
 
 
 class FreeSurface(Component):
@@ -214,8 +194,8 @@ class Collision(Component):
     family = "collision"
 
     @abstractmethod
-    def apply(self, position, velocity, kind, neighbors, dt, spacing) -> None:
-        """Adjust ``velocity`` and ``position`` of the fluid particles in place."""
+    def apply(self, inputs: CollisionInputs) -> None:
+        """Adjust ``inputs.velocity`` and ``inputs.position`` of the fluid particles in place."""
 
 
 class Projection(Component):

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from ..core.registry import Registry
@@ -11,10 +9,11 @@ from ..geometry.memory import check_memory
 from ..registry import default_registry
 from .stage_table import build_pipeline
 
-if TYPE_CHECKING:
-    from ..io.case_file import Case
+# ``case`` below is a validated case (io.case_file.Case): only its ``values`` table is read, so
+# this layer needs nothing of io, which sits above it
 
-def fresh_components(case: Case, registry: Registry | None = None) -> dict:
+
+def fresh_components(case, registry: Registry | None = None) -> dict:
     """New instances of the case's components, built from its validated values: a simulation
     must not share a component (the AMG solver's hierarchy, a cached matrix) with another built
     from the same case."""
@@ -26,7 +25,7 @@ def fresh_components(case: Case, registry: Registry | None = None) -> dict:
     return components
 
 
-def build_simulation(case: Case, registry: Registry | None = None):
+def build_simulation(case, registry: Registry | None = None):
     """The simulation a validated case describes, with components of its own."""
     from ..geometry.layout import layout
     from ..core.state import ParticleState

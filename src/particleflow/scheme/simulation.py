@@ -8,6 +8,7 @@ from contextlib import contextmanager
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from ..core.interfaces import Neighbourhood
 from ..core.lattice import reference_number_density, surface_vector_norm
 from ..core.pipeline import Pipeline
 from ..core.state import FLUID, ParticleState
@@ -72,6 +73,20 @@ class Simulation:
                                                    s.radii["laplacian"])
         self.surface_vector_norm = surface_vector_norm(self.kernel, dim, s.spacing,
                                                        s.radii["number_density"])
+
+    #: which radius and reference density each operator use takes: the gradient's own n0
+    #: (its pair weight may differ from the kernel), the divergence the kernel's at the same re
+    _OPERATOR_USES = {"gradient": ("gradient", "pressure_gradient"),
+                      "divergence": ("gradient", "gradient"),
+                      "laplacian": ("laplacian", "laplacian")}
+
+    def neighbourhood(self, use: str) -> Neighbourhood:
+        """The bundle an operator sums over for ``use`` ("gradient", "divergence" or
+        "laplacian"), at the current positions and neighbour lists."""
+        radius, density = self._OPERATOR_USES[use]
+        return Neighbourhood(self.state.position, self.neighbors, self.settings.radii[radius],
+                             self.n0[density], self.kernel,
+                             self.lam if use == "laplacian" else float("nan"))
 
     def refresh_masks(self) -> None:
         """Masks that depend only on the particle kinds (call after changing the kinds)."""

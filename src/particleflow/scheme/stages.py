@@ -24,7 +24,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..core.errors import SimulationError
-from ..core.interfaces import SourceInputs, SurfaceInputs
+from ..core.interfaces import CollisionInputs, SourceInputs, SurfaceInputs
 from ..core.loops import neighbours_of, number_density, number_density_rate
 from ..core.neighbors import find_neighbors
 
@@ -43,9 +43,8 @@ def explicit(sim) -> None:
     fluid = sim.fluid
     if sim.neighbors is None:
         sim.neighbors = find_neighbors(state.position, s.search_radius)
-    re = s.radii["laplacian"]
-    viscous = sim.laplacian.apply(state.position, state.velocity, sim.neighbors, fluid,
-                                  sim.all_particles, re, sim.n0["laplacian"], sim.lam, sim.kernel)
+    viscous = sim.laplacian.apply(sim.neighbourhood("laplacian"), state.velocity, fluid,
+                                  sim.all_particles)
     state.velocity[fluid] += s.dt * (s.viscosity * viscous[fluid] + s.gravity)
     state.position[fluid] += s.dt * state.velocity[fluid]
 
@@ -60,8 +59,8 @@ def neighbors(sim) -> None:
 
 def collision(sim) -> None:
     state = sim.state
-    sim.collision.apply(state.position, state.velocity, state.kind, sim.neighbors,
-                        sim.settings.dt, sim.settings.spacing)
+    sim.collision.apply(CollisionInputs(state.position, state.velocity, state.kind,
+                                        sim.neighbors, sim.settings.dt, sim.settings.spacing))
 
 
 def density(sim) -> None:
@@ -224,9 +223,8 @@ def pressure(sim) -> None:
 def correction(sim) -> None:
     state, s = sim.state, sim.settings
     fluid = sim.fluid
-    gradient = sim.gradient.apply(state.position, state.pressure, sim.neighbors, fluid,
-                                  sim.carries, s.radii["gradient"], sim.n0["pressure_gradient"],
-                                  sim.kernel)
+    gradient = sim.gradient.apply(sim.neighbourhood("gradient"), state.pressure, fluid,
+                                  sim.carries)
     change = -s.dt / s.density * gradient[fluid]
     state.velocity[fluid] += change
     state.position[fluid] += s.dt * change

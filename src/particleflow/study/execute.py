@@ -190,7 +190,7 @@ def _task_key(study: Study, case: StudyCase) -> str:
 def _run_cases(client, study, out, todo, result, progress, progress_every, stream, wait):
     futures = {}
     for case in todo:
-        record = {"id": case.id, "kind": case.kind, "varied": case.varied,
+        record = {"id": case.id, "variation": case.variation, "varied": case.varied,
                   "overrides": case.overrides, "fingerprint": case.fingerprint,
                   "study": study.name}
         future = client.submit(run_one, study.base_text, str(study.base_path), case.overrides,

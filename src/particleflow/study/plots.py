@@ -33,7 +33,7 @@ def plot_study(study: Study, out: Path, rows: dict[str, dict]) -> list[Path]:
         if rows.get("base", {}).get("status") == FINISHED:
             made.append(sweep_figure(study, rows, probes, folder / "sweep_fraction.png",
                                      fraction=True))
-    variants = [c for c in study.cases if c.kind != "grid"]
+    variants = [c for c in study.cases if c.variation != "grid"]
     if len(variants) >= 2 or (variants and not study.grid):
         if probes:
             made.append(history_figure(study, out, rows, probes, variants,
@@ -60,7 +60,7 @@ def sweep_figure(study: Study, rows, probes, target: Path, fraction: bool) -> Pa
             for colour, other in zip(colours, study.grid[across]):
                 xs, ys = [], []
                 for value in study.grid[along]:
-                    case = next(c for c in study.cases if c.kind == "grid"
+                    case = next(c for c in study.cases if c.variation == "grid"
                                 and c.varied[along] == value and c.varied[across] == other)
                     result = rows.get(case.id, {})
                     if result.get("status") == FINISHED and key in result:

@@ -27,12 +27,12 @@ def _merged(tables: list[list[dict]]) -> list[dict]:
 
 def sweep_matrix(tables: list[str], metric: str, fraction: bool = False) -> str:
     rows = _merged([read_table(path) for path in tables])
-    grid = [r for r in rows if r["kind"] == "grid"]
+    grid = [r for r in rows if r["variation"] == "grid"]
     varied = [c for c in rows[0] if "." in c] if rows else []  # case paths; metrics have none
     if len(varied) != 2 or not grid:
         raise CaseError("TABLE", "the table is not a two-parameter grid")
     first, second = varied
-    base = next((r for r in rows if r["kind"] == "base" and r["status"] == "finished"), None)
+    base = next((r for r in rows if r["variation"] == "base" and r["status"] == "finished"), None)
     if fraction and (base is None or not base.get(metric)):
         raise CaseError("--fraction", "needs a finished base case")
     reference = float(base[metric]) if fraction else 1.0

@@ -70,7 +70,7 @@ class StudyCase:
     (dotted path -> value) on top of the base case."""
 
     id: str
-    kind: str                      # base, grid, swap, resolution or case
+    variation: str                 # base, grid, swap, resolution or case
     varied: dict[str, Any]         # the values this case varies, by dotted path
     overrides: dict[str, Any]      # everything set on the base ([set] first, then varied)
     case: Case | None = None       # the validated case, filled by expand()
@@ -224,17 +224,17 @@ def expand(study: Study) -> list[StudyCase]:
         raise CaseError("study", "varies nothing: give [grid], [swaps], [resolutions] or "
                                  "[[cases]], or include_base = true")
     names, listed = [], -1
-    for kind, varied in planned:
-        listed += kind == "case"
-        label = varied.pop("label", None) if kind == "case" else None
+    for variation, varied in planned:
+        listed += variation == "case"
+        label = varied.pop("label", None) if variation == "case" else None
         if label is not None:
             names.append(check_folder_name(f"cases.{listed}.label", str(label)))
         else:
             names.append(re.sub(r"[^A-Za-z0-9_.=+-]", "-", _identifier(varied)).lstrip("."))
     cases = []
-    for identifier, (kind, varied) in zip(unique_names(names), planned):
+    for identifier, (variation, varied) in zip(unique_names(names), planned):
         overrides = {**study.common, **varied}
-        cases.append(StudyCase(identifier, kind, varied, overrides,
+        cases.append(StudyCase(identifier, variation, varied, overrides,
                                case=validate_case(study, base, identifier, overrides)))
     study.cases = cases
     return cases

@@ -24,15 +24,15 @@ def metric_columns(rows: dict[str, dict]) -> list[str]:
 
 
 def write_table(path: Path, study: Study, rows: dict[str, dict]) -> None:
-    """results.csv: id, kind, status, each varied path, the metrics, the peak window, error."""
+    """results.csv: id, variation, status, each varied path, the metrics, the peak window, error."""
     varied = study.varied_paths
     metrics = metric_columns(rows)
     buffer = io.StringIO()
     writer = csv.writer(buffer)
-    writer.writerow(["id", "kind", "status", *varied, *metrics, "after_s", "smooth_s", "error"])
+    writer.writerow(["id", "variation", "status", *varied, *metrics, "after_s", "smooth_s", "error"])
     for case in study.cases:
         row = rows.get(case.id, {"status": "pending"})
-        writer.writerow([case.id, case.kind, row["status"],
+        writer.writerow([case.id, case.variation, row["status"],
                          *(value_label(case.varied[p]) if p in case.varied else "" for p in varied),
                          *(_cell(row.get(m)) for m in metrics),
                          study.metrics["after"], study.metrics["smooth"], row.get("error", "")])
@@ -48,5 +48,11 @@ def _cell(value) -> str:
 
 
 def read_table(path: str | Path) -> list[dict[str, str]]:
+    """The rows of a results.csv; a table of an older version, whose ``variation`` column was
+    named ``kind``, reads the same."""
     with open(path, newline="") as handle:
-        return list(csv.DictReader(handle))
+        rows = list(csv.DictReader(handle))
+    for row in rows:
+        if "variation" not in row and "kind" in row:
+            row["variation"] = row.pop("kind")
+    return rows

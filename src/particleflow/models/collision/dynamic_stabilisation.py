@@ -30,8 +30,8 @@ class DynamicStabilisation(Collision):
     params = {"distance_ratio": Param(0.9, "pairs closer than this times l0 are pushed apart",
                                       low=0.0, low_open=True, high=1.0)}
 
-    def apply(self, position, velocity, kind, neighbors, dt, spacing):
-        distance = self.distance_ratio * spacing
+    def apply(self, inputs):
+        distance = self.distance_ratio * inputs.spacing
         specialise(approach_update, speed=restoring_speed)(
-            position, velocity, kind == FLUID, neighbors.indptr, neighbors.indices, distance,
-            distance, 0.0, dt)
+            inputs.position, inputs.velocity, inputs.kind == FLUID, inputs.neighbors.indptr,
+            inputs.neighbors.indices, distance, distance, 0.0, inputs.dt)

@@ -38,8 +38,8 @@ class KoshizukaCollision(Collision):
         "restitution": Param(0.2, "coefficient of restitution", low=0.0, high=1.0),
     }
 
-    def apply(self, position, velocity, kind, neighbors, dt, spacing):
+    def apply(self, inputs):
         specialise(approach_update, speed=inelastic_speed)(
-            position, velocity, kind == FLUID, neighbors.indptr, neighbors.indices,
-            self.distance_ratio * spacing, self.wall_distance_ratio * spacing, self.restitution,
-            dt)
+            inputs.position, inputs.velocity, inputs.kind == FLUID, inputs.neighbors.indptr,
+            inputs.neighbors.indices, self.distance_ratio * inputs.spacing,
+            self.wall_distance_ratio * inputs.spacing, self.restitution, inputs.dt)

@@ -7,5 +7,5 @@ class NoCollision(Collision):
     name = "none"
     reference = "-"
 
-    def apply(self, position, velocity, kind, neighbors, dt, spacing):
+    def apply(self, inputs):
         return None

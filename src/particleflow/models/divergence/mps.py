@@ -23,9 +23,10 @@ class MPSDivergence(Divergence):
     name = "mps"
     reference = "Koshizuka, Nobe & Oka, Int. J. Numer. Meth. Fluids 26 (1998) 751-769"
 
-    def apply(self, position, velocity, neighbors, target, re, n0, kernel):
-        out = np.empty(position.shape[0])
-        everyone = np.ones(position.shape[0], dtype=np.bool_)
-        return specialise(scalar_pair_sum, kernel.weight, term=divergence_term)(
-            position, velocity, neighbors.indptr, neighbors.indices, target, everyone, re,
-            position.shape[1] / n0, out)
+    def apply(self, hood, velocity, target):
+        count = hood.position.shape[0]
+        out = np.empty(count)
+        everyone = np.ones(count, dtype=np.bool_)
+        return specialise(scalar_pair_sum, hood.kernel.weight, term=divergence_term)(
+            hood.position, velocity, hood.neighbors.indptr, hood.neighbors.indices, target,
+            everyone, hood.re, hood.dimensions / hood.n0, out)

@@ -58,14 +58,15 @@ class CorrectedGradient(Gradient):
         "pair": Param("cmps", "the pair term corrected: difference, sum or cmps", kind=str,
                       choices=tuple(PAIR_TERMS))}
 
-    def correction(self, position, neighbors, target, carries, re, n0, kernel):
+    def correction(self, hood, target, carries):
         """C_i as an (N, D, D) array (D I where not corrected or not a target)."""
+        position, neighbors = hood.position, hood.neighbors
         n, dim = position.shape
         moments = np.empty((n, dim * dim))
-        specialise(vector_pair_sum, kernel.weight, coefficient=inverse_square_weight,
+        specialise(vector_pair_sum, hood.kernel.weight, coefficient=inverse_square_weight,
                    component=difference_dyad)(
-            position, position, neighbors.indptr, neighbors.indices, target, carries, re,
-            1.0 / n0, moments)
+            position, position, neighbors.indptr, neighbors.indices, target, carries, hood.re,
+            1.0 / hood.n0, moments)
         moments = moments.reshape(n, dim, dim)
         determinant = np.linalg.det(moments)
         good = target & (determinant > self.minimum_determinant * dim ** -dim)
@@ -74,8 +75,8 @@ class CorrectedGradient(Gradient):
             matrices[good] = np.linalg.inv(moments[good])
         return matrices
 
-    def apply(self, position, field, neighbors, target, carries, re, n0, kernel):
-        plain = minimum_pair_sum(position, field, neighbors, target, carries, re, 1.0 / n0,
-                                 kernel, PAIR_TERMS[self.pair])
-        matrices = self.correction(position, neighbors, target, carries, re, n0, kernel)
+    def apply(self, hood, field, target, carries):
+        plain = minimum_pair_sum(hood, field, target, carries, 1.0 / hood.n0,
+                                 PAIR_TERMS[self.pair])
+        matrices = self.correction(hood, target, carries)
         return np.einsum("nab,nb->na", matrices, plain)

@@ -32,17 +32,17 @@ def above_minimum_coefficient(pressures, i, j, r2, weight):
     return (pressures[j, 0] - pressures[i, 1]) / r2 * weight
 
 
-def minimum_pair_sum(position, field, neighbors, target, carries, re, scale, kernel,
-                     coefficient):
+def minimum_pair_sum(hood, field, target, carries, scale, coefficient):
     """scale sum_j coefficient(P and Phat, i, j, r2, w) r_ij over the carrying neighbours: the
     pair sum of the gradients whose pair term uses the neighbourhood minimum Phat."""
+    position, neighbors = hood.position, hood.neighbors
     pressures = neighbourhood_minimum(position, field, neighbors.indptr, neighbors.indices,
-                                      target, carries, re, np.empty((field.size, 2)))
+                                      target, carries, hood.re, np.empty((field.size, 2)))
     out = np.empty_like(position)
-    return specialise(vector_pair_sum, kernel.weight, coefficient=coefficient,
+    return specialise(vector_pair_sum, hood.kernel.weight, coefficient=coefficient,
                       component=along_pair)(
-        position, pressures, neighbors.indptr, neighbors.indices, target, carries, re, scale,
-        out)
+        position, pressures, neighbors.indptr, neighbors.indices, target, carries, hood.re,
+        scale, out)
 
 
 class KoshizukaGradient(Gradient):
@@ -54,6 +54,6 @@ class KoshizukaGradient(Gradient):
     #: the pair body (a staticmethod: a compiled function on a class would bind as a method)
     pair_term = staticmethod(above_minimum_coefficient)
 
-    def apply(self, position, field, neighbors, target, carries, re, n0, kernel):
-        return minimum_pair_sum(position, field, neighbors, target, carries, re,
-                                position.shape[1] / n0, kernel, self.pair_term)
+    def apply(self, hood, field, target, carries):
+        return minimum_pair_sum(hood, field, target, carries, hood.dimensions / hood.n0,
+                                self.pair_term)

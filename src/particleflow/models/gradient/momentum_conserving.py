@@ -70,30 +70,29 @@ class MomentumConservingGradient(Gradient):
         """The compiled w(r, re) of eq. 4: the simulation's kernel, as the paper writes it."""
         return kernel.weight
 
-    def matrix_rows(self, position, neighbors, target, carries, re, n0, kernel):
+    def matrix_rows(self, hood, target, carries):
         """Eq. 4 as a matrix, by rows: ``(start, column, vector)``, the entries of target i
         from ``start[i]``, first its own (the P_i of the pair sum), then one per carrying
         neighbour within re (see :func:`gradient_rows_loop`)."""
-        return specialise(gradient_rows_loop, self.pair_weight(kernel))(
-            position, neighbors.indptr, neighbors.indices, target, carries, re,
-            position.shape[1] / n0)
+        return specialise(gradient_rows_loop, self.pair_weight(hood.kernel))(
+            hood.position, hood.neighbors.indptr, hood.neighbors.indices, target, carries,
+            hood.re, hood.dimensions / hood.n0)
 
-    def matrix(self, position, neighbors, target, carries, re, n0, kernel):
+    def matrix(self, hood, target, carries):
         """Eq. 4 as a sparse (N D, N) matrix: row i D + d is <d P/d x_d> at particle i."""
         import scipy.sparse as sp
 
-        start, column, vector = self.matrix_rows(position, neighbors, target, carries, re, n0,
-                                                 kernel)
-        n, dim = position.shape
+        start, column, vector = self.matrix_rows(hood, target, carries)
+        n, dim = hood.position.shape
         owner = np.repeat(np.arange(n), np.diff(start))
         rows = (owner[:, None] * dim + np.arange(dim)).ravel()
         return sp.csr_matrix((vector.ravel(), (rows, np.repeat(column, dim))),
                              shape=(n * dim, n))
 
-    def apply(self, position, field, neighbors, target, carries, re, n0, kernel):
+    def apply(self, hood, field, target, carries):
         """<grad P>_i = D/n0 sum_j (P_j + P_i) r_ij / |r_ij|^2 w(|r_ij|)  (eq. 4)."""
-        out = np.empty_like(position)
-        return specialise(vector_pair_sum, self.pair_weight(kernel),
+        out = np.empty_like(hood.position)
+        return specialise(vector_pair_sum, self.pair_weight(hood.kernel),
                           coefficient=pair_sum_coefficient, component=along_pair)(
-            position, field, neighbors.indptr, neighbors.indices, target, carries, re,
-            position.shape[1] / n0, out)
+            hood.position, field, hood.neighbors.indptr, hood.neighbors.indices, target,
+            carries, hood.re, hood.dimensions / hood.n0, out)

@@ -68,13 +68,13 @@ class HigherOrderLaplacian(KoshizukaLaplacian):
     def pair_weight(self, kernel, dimensions):
         return pair_weight(kernel, dimensions)
 
-    def matrix(self, position, neighbors, unknown, dirichlet, re, n0, lam, kernel):
-        dim = position.shape[1]
+    def matrix(self, hood, unknown, dirichlet):
+        dim = hood.dimensions
         rows = np.flatnonzero(unknown >= 0)
         indptr, cols, data, anchored = specialise(
-            matrix_rows, self.pair_weight(kernel, dim), entry=weight_entry)(
-            position, neighbors.indptr, neighbors.indices, rows, unknown, dirichlet, re,
-            2.0 * dim / (n0 * lam), 1.0)
+            matrix_rows, self.pair_weight(hood.kernel, dim), entry=weight_entry)(
+            hood.position, hood.neighbors.indptr, hood.neighbors.indices, rows, unknown,
+            dirichlet, hood.re, 2.0 * dim / (hood.n0 * hood.lam), 1.0)
         # a Dirichlet row's value: the mean free row's diagonal (eq. 5's is 2D/lambda, that of
         # a full row), so the identity rows are of the size of the others
         boundary = dirichlet[rows]

@@ -20,19 +20,19 @@ class KoshizukaLaplacian(Laplacian):
         """The compiled pair weight f(r, re) of eq. 5: the kernel itself."""
         return kernel.weight
 
-    def apply(self, position, field, neighbors, target, include, re, n0, lam, kernel):
-        dim = position.shape[1]
+    def apply(self, hood, field, target, include):
+        dim = hood.dimensions
         field2d = np.ascontiguousarray(field.reshape(field.shape[0], -1), dtype=np.float64)
         out = np.empty_like(field2d)
-        specialise(vector_pair_sum, self.pair_weight(kernel, dim), coefficient=the_weight,
+        specialise(vector_pair_sum, self.pair_weight(hood.kernel, dim), coefficient=the_weight,
                    component=field_difference)(
-            position, field2d, neighbors.indptr, neighbors.indices, target, include, re,
-            2.0 * dim / (n0 * lam), out)
+            hood.position, field2d, hood.neighbors.indptr, hood.neighbors.indices, target,
+            include, hood.re, 2.0 * dim / (hood.n0 * hood.lam), out)
         return out.reshape(field.shape)
 
-    def matrix(self, position, neighbors, unknown, dirichlet, re, n0, lam, kernel):
-        dim = position.shape[1]
+    def matrix(self, hood, unknown, dirichlet):
+        dim = hood.dimensions
         rows = np.flatnonzero(unknown >= 0)
-        return specialise(matrix_rows, kernel.weight, entry=weight_entry)(
-            position, neighbors.indptr, neighbors.indices, rows, unknown, dirichlet, re,
-            2.0 * dim / (n0 * lam), 2.0 * dim / lam)
+        return specialise(matrix_rows, hood.kernel.weight, entry=weight_entry)(
+            hood.position, hood.neighbors.indptr, hood.neighbors.indices, rows, unknown,
+            dirichlet, hood.re, 2.0 * dim / (hood.n0 * hood.lam), 2.0 * dim / hood.lam)

@@ -165,10 +165,7 @@ class ExactProjection(Projection):
         if self._gradient is not None and self._gradient[0] == key:
             return self._gradient[1]
         self._pair_weight(sim)
-        s = sim.settings
-        rows = sim.gradient.matrix_rows(sim.state.position, sim.neighbors, sim.fluid,
-                                        sim.carries, s.radii["gradient"],
-                                        sim.n0["pressure_gradient"], sim.kernel)
+        rows = sim.gradient.matrix_rows(sim.neighbourhood("gradient"), sim.fluid, sim.carries)
         self._gradient = (key, rows)
         return rows
 
@@ -194,10 +191,9 @@ class ExactProjection(Projection):
         return matrix, anchored
 
     def divergence(self, sim, velocity, target):
-        s = sim.settings
+        hood = sim.neighbourhood("gradient")
         out = np.empty(sim.state.count)
         # the MPS divergence term, weighed by the gradient's pair weight, over carriers only
         return specialise(scalar_pair_sum, self._pair_weight(sim), term=divergence_term)(
-            sim.state.position, velocity, sim.neighbors.indptr, sim.neighbors.indices, target,
-            sim.carries, s.radii["gradient"], sim.state.position.shape[1]
-            / sim.n0["pressure_gradient"], out)
+            hood.position, velocity, hood.neighbors.indptr, hood.neighbors.indices, target,
+            sim.carries, hood.re, hood.dimensions / hood.n0, out)

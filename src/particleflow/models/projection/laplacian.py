@@ -17,14 +17,10 @@ class LaplacianProjection(Projection):
     def matrix(self, sim, dirichlet):
         import scipy.sparse as sp
 
-        s = sim.settings
         indptr, indices, data, anchored = sim.laplacian.matrix(
-            sim.state.position, sim.neighbors, sim.pressure_row, dirichlet, s.radii["laplacian"],
-            sim.n0["laplacian"], sim.lam, sim.kernel)
+            sim.neighbourhood("laplacian"), sim.pressure_row, dirichlet)
         size = sim.pressure_particles.size
         return sp.csr_matrix((data, indices, indptr), shape=(size, size)), anchored
 
     def divergence(self, sim, velocity, target):
-        s = sim.settings
-        return sim.divergence.apply(sim.state.position, velocity, sim.neighbors, target,
-                                    s.radii["gradient"], sim.n0["gradient"], sim.kernel)
+        return sim.divergence.apply(sim.neighbourhood("divergence"), velocity, target)

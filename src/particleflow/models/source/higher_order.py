@@ -6,6 +6,7 @@ import numpy as np
 
 from ...core.interfaces import Source
 from ...core.params import Param
+from .weight import RELAXATION_TIME, density_weight
 
 GAMMA = Param(0.0, "weight of eq. 7's number-density term mixed in (0: the source alone)",
               low=0.0, high=1.0)
@@ -27,7 +28,11 @@ class HigherOrderSource(Source):
 
     name = "higher-order"
     reference = "Khayyer & Gotoh, Coastal Eng. 56 (2009) 419-440 (HS)"
-    params = {"gamma": GAMMA}
+    params = {"gamma": GAMMA, "relaxation_time": RELAXATION_TIME}
+
+    def weight(self, dt: float) -> float:
+        """The gamma of the density term mixed in, for a step of ``dt``."""
+        return density_weight(self.gamma, self.relaxation_time, dt)
 
     def compensation(self, inputs, number_density_rate, higher_order):
         """What is added to HS (nothing here)."""
@@ -37,7 +42,8 @@ class HigherOrderSource(Source):
         number_density_rate = inputs.number_density_rate()
         higher_order = -inputs.density / (inputs.n0 * inputs.dt) * number_density_rate
         compensated = higher_order + self.compensation(inputs, number_density_rate, higher_order)
-        return (1.0 - self.gamma) * compensated - self.gamma * density_term(inputs)
+        gamma = self.weight(inputs.dt)
+        return (1.0 - gamma) * compensated - gamma * density_term(inputs)
 
 
 class ErrorCompensatingSource(HigherOrderSource):

@@ -4,6 +4,7 @@ import numpy as np
 
 from ...core.interfaces import Source
 from ...core.params import Param
+from .weight import RELAXATION_TIME, density_weight
 
 
 class MixedSource(Source):
@@ -13,7 +14,8 @@ class MixedSource(Source):
     smooth divergence term, with a small density term that stops the drift of n away from n0.
     ``near_surface = "skip"`` (the default; the paper preset has ``"correct"``) leaves the
     density term out for the particles whose kernel holds a free-surface particle: their n* is
-    short of n0 by the fluid missing above them, not by expansion.
+    short of n0 by the fluid missing above them, not by expansion. With ``relaxation_time``
+    tau > 0, gamma = dt/tau, so the density term is as stiff at any dt (models/source/weight.py).
     """
 
     name = "mixed"
@@ -24,7 +26,12 @@ class MixedSource(Source):
                                      choices=("two-sided", "compression")),
               "near_surface": Param("skip", "the density term where the kernel is cut by the "
                                     "free surface: correct (eq. 7 everywhere) or skip", kind=str,
-                                    choices=("correct", "skip"))}
+                                    choices=("correct", "skip")),
+              "relaxation_time": RELAXATION_TIME}
+
+    def weight(self, dt: float) -> float:
+        """Eq. 7's gamma for a step of ``dt``."""
+        return density_weight(self.gamma, self.relaxation_time, dt)
 
     def rhs(self, inputs):
         divergence_part = inputs.density / inputs.dt * inputs.divergence()
@@ -36,4 +43,5 @@ class MixedSource(Source):
             # the fluid expanded: eq. 7 would pull those rows down by rho g l0 (docs/theory.md)
             error = np.where(inputs.truncated(), 0.0, error)
         density_part = inputs.density / inputs.dt**2 * error / inputs.n0
-        return (1.0 - self.gamma) * divergence_part - self.gamma * density_part
+        gamma = self.weight(inputs.dt)
+        return (1.0 - gamma) * divergence_part - gamma * density_part

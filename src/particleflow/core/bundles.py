@@ -1,0 +1,72 @@
+"""The bundles the families' methods take (see core/interfaces.py): one per kind of caller, so
+a model reads what it needs by name and a new field reaches every model without a new
+signature."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from .interfaces import Kernel
+
+
+@dataclass(frozen=True)
+class Neighbourhood:
+    """What an operator sums over (see the module): built by the simulation for each use
+    (:meth:`~particleflow.scheme.simulation.Simulation.neighbourhood`), or by hand in tests."""
+
+    position: np.ndarray
+    neighbors: object
+    re: float
+    n0: float
+    kernel: Kernel
+    #: eq. 6's lambda, which only the Laplacian divides by
+    lam: float = float("nan")
+
+    @property
+    def dimensions(self) -> int:
+        return self.position.shape[1]
+
+
+@dataclass
+class SourceInputs:
+    """What a PPE source term may use, at the predicted state (r*, u*). ``divergence`` (the
+    projection's <div u*>) and ``number_density_rate`` (Dn*/Dt, the exact derivative of the
+    number density as the particles move with u*) are computed only when asked for."""
+
+    density: float
+    dt: float
+    number_density: np.ndarray
+    n0: float
+    divergence: "callable"
+    number_density_rate: "callable" = None
+    #: () -> (N,) bool: particles whose number-density neighbourhood holds a free-surface
+    #: particle (their n* is short of n0 by the missing fluid, not by expansion)
+    truncated: "callable" = None
+
+
+@dataclass
+class SurfaceInputs:
+    position: np.ndarray
+    number_density: np.ndarray
+    neighbors: object
+    kind: np.ndarray
+    re: float
+    n0: float
+    kernel: Kernel
+    reference_vector_norm: float  # |F0| of a particle at a flat free surface of the lattice
+
+
+@dataclass
+class CollisionInputs:
+    """What a collision model works on: it changes ``position`` and ``velocity`` in place."""
+
+    position: np.ndarray
+    velocity: np.ndarray
+    kind: np.ndarray
+    neighbors: object
+    dt: float
+    spacing: float
