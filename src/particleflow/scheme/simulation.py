@@ -11,9 +11,10 @@ from threadpoolctl import threadpool_limits
 from ..core.interfaces import Neighbourhood
 from ..core.lattice import reference_number_density, surface_vector_norm
 from ..core.pipeline import Pipeline
-from ..core.state import FLUID, ParticleState
+from ..core.state import ParticleState
 from .settings import Settings
 from .stages import mps_stages
+from .threads import ThreadPolicy
 
 
 class Simulation:
@@ -36,6 +37,8 @@ class Simulation:
         self.solve_info = None
         self.timings: dict[str, float] = {}
         self.probe_values: list[float] = []
+        #: the compiled loops' thread count, adapted to the machine's load (scheme/threads.py)
+        self.threads = ThreadPolicy()
         self._reference_constants()
         #: each particle's index in the case as built; fluid that left the domain and was
         #: removed (Health's ``on_escape = "remove"``) is listed in ``removed`` by that index
@@ -91,7 +94,7 @@ class Simulation:
     def refresh_masks(self) -> None:
         """Masks that depend only on the particle kinds (call after changing the kinds)."""
         kind = self.state.kind
-        self.fluid = kind == FLUID
+        self.fluid = self.state.is_fluid
         self.carries = np.asarray(self.boundary.carries_pressure(kind), dtype=np.bool_)
         self.all_particles = np.ones(kind.size, dtype=np.bool_)
         # the PPE has one row per pressure-carrying particle, in particle order, every step
@@ -106,13 +109,17 @@ class Simulation:
     def step(self) -> dict[str, float]:
         """Advance one time step; returns the seconds spent per stage and sub-stage."""
         self.timings = {}
+        self.threads.before_step()
+        begin = time.perf_counter()
         seconds = self.pipeline.run(self)
         self.state.time += self.settings.dt
         self.state.step += 1
         start = time.perf_counter()
         self.read_probes()
-        seconds["probes"] = time.perf_counter() - start
+        end = time.perf_counter()
+        seconds["probes"] = end - start
         seconds.update(self.timings)
+        self.threads.after_step(self.state.step, end - begin)
         return seconds
 
     @property

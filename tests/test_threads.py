@@ -1,0 +1,44 @@
+"""The adaptive thread count (scheme/threads.py), on made-up step times: it must find the faster
+count, follow a change of the machine's load, and cost a quiet run little."""
+
+from __future__ import annotations
+
+from particleflow.scheme.threads import WINDOW, ThreadPolicy
+
+
+def _run(policy, cost, steps, start=0):
+    """Feed ``steps`` steps whose time is cost(count); returns the steps spent at 1 thread."""
+    at_one = 0
+    for step in range(start, start + steps):
+        at_one += policy.count == 1
+        policy.after_step(step, cost(policy.count))
+    return at_one
+
+
+def test_a_loaded_machine_moves_to_one_thread_and_a_quiet_one_back():
+    policy = ThreadPolicy(adaptive=True, most=2)
+    quiet = {2: 0.010, 1: 0.016}.get
+    loaded = {2: 0.100, 1: 0.017}.get
+    at_one = _run(policy, quiet, 3000)
+    assert policy.count == 2 and at_one < 0.05 * 3000     # quiet: trials cost a few percent
+    _run(policy, loaded, 3 * WINDOW)
+    assert policy.count == 1                              # the slowdown brought a trial forward
+    at_one = _run(policy, loaded, 3000, start=6000)
+    assert policy.count == 1 and at_one > 0.97 * 3000
+    _run(policy, quiet, 40 * WINDOW, start=9000)
+    assert policy.count == 2                              # load gone: back on both cores
+
+
+def test_trials_get_rarer_while_the_choice_holds():
+    policy = ThreadPolicy(adaptive=True, most=2)
+    _run(policy, {2: 0.010, 1: 0.016}.get, 40000)
+    trials = [step for (step, count, _) in policy.history if count == 1]
+    gaps = [b - a for a, b in zip(trials, trials[1:])]
+    assert len(trials) >= 3 and gaps == sorted(gaps) and gaps[-1] > 4 * gaps[0]
+
+
+def test_fixed_policies_never_change_the_count(monkeypatch):
+    monkeypatch.setenv("PARTICLEFLOW_THREADS", "fixed")
+    for policy in (ThreadPolicy(most=2), ThreadPolicy(adaptive=True, most=1)):
+        _run(policy, {2: 0.100, 1: 0.010}.get, 2000)
+        assert policy.count == policy.most and policy.history == []
