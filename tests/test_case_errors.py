@@ -23,8 +23,9 @@ def error_of(text: str, overrides=()) -> CaseError:
 @pytest.mark.parametrize("override, path, words", [
     ("components.kernel.type=gaussian", "components.kernel.type",
      ["'gaussian'", "not a registered kernel", "nonsingular", "koshizuka"]),
-    ("components.source.gamma=1.5", "components.source.gamma", ["1.5", "<= 1"]),
-    ("components.source.gama=0.1", "components.source.gama", ["unknown key", "'gamma'"]),
+    ('components.source={type="mixed", gamma=1.5}', "components.source.gamma", ["1.5", "<= 1"]),
+    ('components.source={type="mixed", gama=0.1}', "components.source.gama",
+     ["unknown key", "'gamma'"]),
     ("time.dt=-1e-4", "time.dt", ["-0.0001", "> 0"]),
     ("time.dt='fast'", "time.dt", ["'fast'", "a number"]),
     ("time.ned=1.0", "time.ned", ["unknown key", "did you mean 'end'"]),

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 from particleflow.analysis.linear_sloshing import (dynamic_pressure, forced_overrides,
                                                    surface_elevation)

@@ -25,7 +25,6 @@ def _dam_break_before_pressure(projection: dict, steps: int = 60, surface: str =
     (``zero``) unless ``surface`` names another surface pressure model."""
     table = ", ".join(f"{k} = {v!r}".replace("'", '"') for k, v in projection.items())
     case = case_from_text(TINY_DAM_BREAK, [f"components.projection={{ {table} }}",
-                                           "components.source.gamma=0.0",
                                            f"components.surface_pressure.type={surface}"])
     sim = build_simulation(case)
     with single_threaded_blas():

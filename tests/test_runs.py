@@ -13,10 +13,11 @@ from particleflow.io.runner import read_probes, run_case
 from cases import EXAMPLES, TINY_DAM_BREAK
 
 
-def _inside_tank(sim, width, height, spacing):
+def _inside_tank(position, kind, width, height, spacing):
     """No fluid particle has passed the centre line of a wall layer (half a spacing beyond the
-    wall surface: a compressed particle may touch the surface, not cross the wall)."""
-    fluid = sim.state.position[sim.state.kind == FLUID]
+    wall surface: a compressed particle may touch the surface, not cross the wall), nor risen
+    more than 10 spacings above the open tank."""
+    fluid = position[kind == FLUID]
     half = 0.5 * spacing
     return (np.all(fluid[:, 0] > -half) and np.all(fluid[:, 0] < width + half)
             and np.all(fluid[:, 1] > -half) and np.all(fluid[:, 1] < height + 10 * spacing))
@@ -48,7 +49,8 @@ def test_still_water_stays_in_the_tank_and_flat(still_water):
     case, result = still_water
     sim, tank = result.simulation, case.values["geometry"]["tank"]
     spacing = case.spacing
-    assert _inside_tank(sim, tank["width"], tank["height"], spacing)
+    assert _inside_tank(sim.state.position, sim.state.kind, tank["width"], tank["height"],
+                        spacing)
     fluid = sim.state.position[sim.state.kind == FLUID]
     top_row = tank["fill_depth"] - 0.5 * spacing
     # the surface height at x: the highest particle within one spacing of x (windows overlap, so
@@ -87,10 +89,18 @@ def test_dam_break_front_advances_monotonically(dam_break):
 
 
 def test_dam_break_keeps_every_particle_in_the_tank_through_the_impact(dam_break):
+    # the surge hits the far wall at t = 0.29 s; from about 0.4 s the jet up that wall throws
+    # single particles high above the open tank with every model set (docs/validation.md),
+    # which the health check removes once they leave the domain: the snapshots until 0.4 s
     case, result = dam_break
     tank = case.values["geometry"]["tank"]
-    assert _inside_tank(result.simulation, tank["width"], tank["height"], case.spacing)
+    snapshots = sorted((result.folder / "snapshots").glob("*.vtu"))
+    for path in snapshots[:9]:  # t = 0, 0.05, ..., 0.4 s
+        mesh = meshio.read(path)
+        assert _inside_tank(mesh.points[:, :2], mesh.point_data["kind"], tank["width"],
+                            tank["height"], case.spacing), path.name
     assert np.isfinite(result.simulation.state.position).all()
+    assert result.simulation.removed.size <= 0.01 * (result.simulation.state.kind == FLUID).sum()
 
 
 def test_dam_break_run_folder(dam_break):
@@ -101,7 +111,7 @@ def test_dam_break_run_folder(dam_break):
     manifest = json.loads((folder / "manifest.json").read_text())
     assert manifest["status"] == "finished"
     assert manifest["components"]["kernel"]["type"] == "nonsingular"
-    assert manifest["components"]["source"]["gamma"] == 0.01
+    assert manifest["components"]["source"] == {"type": "divergence"}
     assert "numba" in manifest["versions"] and manifest["case_text"] == case.text
     series = sorted((folder / "snapshots").glob("*.vtu"))
     assert len(series) == 11  # t = 0, 0.05, ..., 0.5

@@ -1,9 +1,10 @@
 """Still water in the paper's tank at 20 mm for 2 s: the default models keep it calm, the
 paper's own (eq. 3 kernel in eq. 4, the vector surface test, the Laplacian PPE) do not.
 
-Measured mean fluid speed at 2.0 s: default 0.0010 m/s; with P = 0 on the surface particles
-(`surface_pressure` `zero`) 0.0168, and with eq. 7's density term next to the surface as well
-(the defaults before the surface was moved half a spacing out) 0.0196; paper preset 0.12 m/s.
+Measured mean fluid speed at 2.0 s: default 0.0007 m/s (0.0010 with eq. 7's density term,
+skipped next to the surface); with P = 0 on the surface particles (`surface_pressure` `zero`)
+0.0130, and with eq. 7's density term everywhere as well (the defaults before the surface was
+moved half a spacing out) 0.0196; paper preset 0.12 m/s.
 The paper's models fail the bound of 0.05 m/s, the surface at the particles the calm bound of
 0.004 m/s (docs/theory.md, "The free-surface pressure")."""
 
@@ -38,7 +39,9 @@ def test_still_water_stays_calm_with_the_default_models():
 
 
 def test_still_water_with_the_surface_at_the_particles_fails_the_calm_bound():
+    # the defaults before 2026-12-17: eq. 7's density term everywhere, P = 0 on the surface
     speed = _mean_speed_at_the_end(["components.surface_pressure.type=zero",
+                                    "components.source.type=mixed",
                                     "components.source.near_surface=correct"])
     assert CALM < speed < BOUND
 

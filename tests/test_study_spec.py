@@ -24,7 +24,7 @@ AXES = {
     "fluid.density": st.floats(500.0, 2000.0),
     "fluid.viscosity": st.floats(1e-7, 1e-5),
     "output.every": st.floats(0.01, 0.2),
-    "components.source.gamma": st.floats(0.0, 0.5),
+    "components.projection.stabilisation": st.floats(0.0, 0.5),
     "influence_radius.laplacian": st.floats(2.0, 4.0),
 }
 
@@ -90,7 +90,8 @@ def test_resolutions_scale_the_time_step_with_the_spacing(base_file):
 
 @pytest.mark.parametrize("raw, names", [
     ({"grid": {"geometry.tank.widht": [0.5]}}, ["widht", "width"]),
-    ({"grid": {"components.source.gamma": [0.01, -1.0]}}, ["gamma=-1", "gamma"]),
+    ({"grid": {"components.projection.stabilisation": [0.1, -1.0]}},
+     ["stabilisation=-1", "stabilisation"]),
     ({"grid": {"time.end": 0.5}}, ["grid.time.end", "list"]),
     ({"swaps": {"components.kernel": ["no-such-kernel"]}}, ["no-such-kernel", "nonsingular"]),
     ({"sweep": {}}, ["sweep", "did you mean"]),

@@ -135,7 +135,7 @@ class Fuzzer:
 
     def override(self):
         known = ["case.spacing", "time.dt", "time.end", "geometry.tank.width",
-                 "components.kernel.type", "components.source.gamma", "health.on_escape",
+                 "components.kernel.type", "components.projection.stabilisation", "health.on_escape",
                  "scheme.preset", "output.every", "probes.0.position", "motion.type",
                  "components.boundary.type", "influence_radius.laplacian"]
         path = self.rng.choice(known) if self.rng.random() < 0.7 else str(_value(self.rng))

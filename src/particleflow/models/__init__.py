@@ -59,13 +59,15 @@ BUILTINS = (
 #: "Ranking the remedies"). Against the paper's (PAPER below): eq. 4's pair form with the
 #: weight that keeps compressed water stable, the number-density-then-vector surface test, and
 #: the exact projection, whose corrected velocity is divergence-free in the gradient's own
-#: discretisation (no step-to-step pressure alternation).
+#: discretisation (no step-to-step pressure alternation), with the projection's own divergence
+#: as the whole source (eq. 7's density term pumped noise into still water: 0.027 against
+#: 0.0018 m/s after 10 s at 8 mm), and the free surface half a spacing beyond its particles.
 DEFAULTS = {
     "kernel": "nonsingular",
     "gradient": "wendland-pair",
     "laplacian": "koshizuka",
     "divergence": "mps",
-    "source": "mixed",
+    "source": "divergence",
     "free_surface": "combined",
     "surface_pressure": "extrapolated",
     "boundary": "wall-dummy",
