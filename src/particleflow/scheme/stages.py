@@ -127,7 +127,8 @@ def _reduce(matrix, rhs, free, transfer, head):
     model's or the surface model's extrapolation): T^T A T, T^T (b - A h); the extrapolated
     rows keep their place as decoupled rows with P = 0 (same size and order every step: the
     AMG hierarchy is reused), and ``restore`` maps the solution back to every row."""
-    reduced = (transfer.T @ (matrix @ transfer)).tocsr()
+    # T^T as CSR: with the CSC view scipy would convert the larger A T instead (2 ms a step)
+    reduced = (transfer.T.tocsr() @ (matrix @ transfer)).tocsr()
     unknown = np.diff(transfer.tocsc().indptr) > 0  # the rows whose columns T keeps
     free = free & unknown
     diagonal = reduced.diagonal()

@@ -7,11 +7,14 @@ process made the 2-thread step of the paper's case ten times slower). One thread
 whichever core is free and pays no barrier.
 
 :class:`ThreadPolicy` measures instead of guessing: it times windows of steps at the thread
-count in use, tries the other count for one window now and then, and keeps whichever is faster.
+count in use, tries the other count for one window now and then, and keeps it if its median
+beats the median of the last few windows by a tenth.
 A tried count that loses makes the next trial wait twice as long (so a steady machine pays a
-share of a percent); a window half again slower or faster than the one the choice was made on
-(another process started, or stopped) brings the next trial forward. ``PARTICLEFLOW_THREADS =
-fixed`` in the environment keeps numba's thread count throughout.
+share of a percent); a window half again slower than the recent ones on every thread (another
+process started), or half again faster on one, brings the next trial forward. On one thread
+the trials stay at least every thousand steps: a load that went away does not make a single
+thread faster. ``PARTICLEFLOW_THREADS = fixed`` in the environment keeps numba's thread count
+throughout.
 
 Changing the thread count changes no result: the default models' parallel loops write each
 particle's or row's value independently, and the linear solver runs serially, so a run's probe
@@ -29,13 +32,16 @@ import numba as nb
 WINDOW = 25
 #: steps before the first window (compilation, the first AMG hierarchy)
 SETTLE = 10
-#: windows between trials: after a trial won, and at most (the first trial follows the first
-#: window)
-FIRST_INTERVAL, LONGEST_INTERVAL = 20, 320
+#: windows between trials: after a trial won, at most on all threads, at most on one (the first
+#: trial follows the first window)
+FIRST_INTERVAL, LONGEST_INTERVAL, ONE_THREAD_INTERVAL = 20, 320, 40
 #: a tried count must be this much faster to be taken
 MARGIN = 0.9
-#: a window this much slower or faster than the chosen one brings the next trial forward
+#: a window this much slower (on all threads) or faster (on one) than the recent ones brings
+#: the next trial forward
 CHANGE = 1.5
+#: windows at the chosen count whose median is the reference a trial must beat
+RECENT = 4
 
 
 class ThreadPolicy:
@@ -51,10 +57,10 @@ class ThreadPolicy:
         self.count = self.most
         self._times: list[float] = []
         self._seen = 0
-        self._chosen_median: float | None = None
+        self._recent: list[float] = []   # window medians at the chosen count, newest last
         self._interval = 1  # the first trial right after the first window
         self._windows_since_trial = 0
-        self._trial: tuple[int, float] | None = None  # (count tried, median of the window before)
+        self._trial: int | None = None   # the count the current window is a trial of
         self.history: list[tuple[int, int, float]] = []  # (step, count, window median s)
 
     def before_step(self) -> None:
@@ -75,25 +81,32 @@ class ThreadPolicy:
         self.history.append((step, self.count, median))
         self._window_done(median)
 
+    def _reference(self) -> float:
+        return statistics.median(self._recent)
+
     def _window_done(self, median: float) -> None:
         if self._trial is not None:
-            previous_count, previous_median = self._trial
             self._trial = None
-            if median < MARGIN * previous_median:
-                self._chosen_median = median         # the tried count wins: keep it
+            other = 1 if self.count == self.most else self.most
+            if median < MARGIN * self._reference():
+                self._recent = [median]              # the tried count wins: keep it
                 self._interval = FIRST_INTERVAL
             else:
-                self.count = previous_count          # it lost: back, and wait longer next time
-                self._chosen_median = previous_median
-                self._interval = min(max(2 * self._interval, FIRST_INTERVAL),
-                                     LONGEST_INTERVAL)
+                self.count = other                   # it lost: back, and wait longer next time
+                # (on one thread, not too long: a load that went away does not make a single
+                # thread faster, so only a trial finds the free core again)
+                longest = LONGEST_INTERVAL if other == self.most else ONE_THREAD_INTERVAL
+                self._interval = min(max(2 * self._interval, FIRST_INTERVAL), longest)
             self._windows_since_trial = 0
             return
-        if self._chosen_median is None:
-            self._chosen_median = median
+        self._recent = (self._recent + [median])[-RECENT:]
         self._windows_since_trial += 1
-        if not self._chosen_median / CHANGE < median < CHANGE * self._chosen_median:
-            self._interval = 0                       # the machine changed: try again now
+        reference = self._reference()
+        # the machine changed in the direction the other count would answer: more load on
+        # all threads (try one), or less on one (try all)
+        if (self.count == self.most and median > CHANGE * reference) or \
+                (self.count == 1 and median < reference / CHANGE):
+            self._recent = [median]                  # the old windows no longer tell
+            self._interval = 0
         if self._windows_since_trial >= self._interval:
-            self._trial = (self.count, median)
-            self.count = 1 if self.count == self.most else self.most
+            self._trial = self.count = 1 if self.count == self.most else self.most

@@ -26,6 +26,7 @@ import scipy.sparse as sp
 from ...core.errors import CaseError
 from ...core.interfaces import Projection
 from ...core.params import Param
+from ...core.sparse import weighted_sum
 from ...core.specialise import specialise
 from ...core.templates import scalar_pair_sum
 from ..divergence.mps import divergence_term
@@ -184,8 +185,8 @@ class ExactProjection(Projection):
         matrix.data[indptr[:-1][boundary]] = scale
         if self.stabilisation > 0.0:
             laplacian, laplacian_anchored = LaplacianProjection().matrix(sim, dirichlet)
-            matrix = ((1.0 - self.stabilisation) * matrix
-                      + self.stabilisation * laplacian).tocsr()
+            matrix = weighted_sum(matrix, 1.0 - self.stabilisation, laplacian,
+                                  self.stabilisation)
             anchored |= laplacian_anchored
         matrix.sort_indices()
         return matrix, anchored
