@@ -13,50 +13,48 @@ import numpy as np
 import scipy.sparse as sp
 
 
+@nb.njit(cache=True, inline="always")
+def _merged_row(a_indptr, a_indices, a_data, wa, b_indptr, b_indices, b_data, wb, r, indices,
+                data, slot):
+    """Row r of wa A + wb B, exact zeros left out (as scipy's sum does): written from ``slot``
+    on, or only counted where ``slot`` < 0. Returns the row's entry count."""
+    p, q, count = a_indptr[r], b_indptr[r], 0
+    pe, qe = a_indptr[r + 1], b_indptr[r + 1]
+    while p < pe or q < qe:
+        if q >= qe or (p < pe and a_indices[p] < b_indices[q]):
+            column, value = a_indices[p], wa * a_data[p]
+            p += 1
+        elif p >= pe or b_indices[q] < a_indices[p]:
+            column, value = b_indices[q], wb * b_data[q]
+            q += 1
+        else:
+            column, value = a_indices[p], wa * a_data[p] + wb * b_data[q]
+            p += 1
+            q += 1
+        if value != 0.0:
+            if slot >= 0:
+                indices[slot + count] = column
+                data[slot + count] = value
+            count += 1
+    return count
+
+
 @nb.njit(cache=True, parallel=True)
 def _weighted_sum_loop(a_indptr, a_indices, a_data, wa, b_indptr, b_indices, b_data, wb):
-    """Rows of wa A + wb B for sorted CSR A and B of one shape; entries that come out exactly
-    zero are left out (as scipy's sum does)."""
+    """CSR arrays of wa A + wb B for sorted CSR A and B of one shape: count, then fill."""
     n = a_indptr.size - 1
     count = np.zeros(n + 1, dtype=np.int64)
+    no_indices = np.empty(0, dtype=a_indices.dtype)
+    no_data = np.empty(0)
     for r in nb.prange(n):
-        p, q, c = a_indptr[r], b_indptr[r], 0
-        pe, qe = a_indptr[r + 1], b_indptr[r + 1]
-        while p < pe or q < qe:
-            if q >= qe or (p < pe and a_indices[p] < b_indices[q]):
-                value = wa * a_data[p]
-                p += 1
-            elif p >= pe or b_indices[q] < a_indices[p]:
-                value = wb * b_data[q]
-                q += 1
-            else:
-                value = wa * a_data[p] + wb * b_data[q]
-                p += 1
-                q += 1
-            if value != 0.0:
-                c += 1
-        count[r + 1] = c
+        count[r + 1] = _merged_row(a_indptr, a_indices, a_data, wa, b_indptr, b_indices, b_data,
+                                   wb, r, no_indices, no_data, -1)
     indptr = np.cumsum(count)
     indices = np.empty(indptr[n], dtype=a_indices.dtype)
     data = np.empty(indptr[n])
     for r in nb.prange(n):
-        p, q, slot = a_indptr[r], b_indptr[r], indptr[r]
-        pe, qe = a_indptr[r + 1], b_indptr[r + 1]
-        while p < pe or q < qe:
-            if q >= qe or (p < pe and a_indices[p] < b_indices[q]):
-                column, value = a_indices[p], wa * a_data[p]
-                p += 1
-            elif p >= pe or b_indices[q] < a_indices[p]:
-                column, value = b_indices[q], wb * b_data[q]
-                q += 1
-            else:
-                column, value = a_indices[p], wa * a_data[p] + wb * b_data[q]
-                p += 1
-                q += 1
-            if value != 0.0:
-                indices[slot] = column
-                data[slot] = value
-                slot += 1
+        _merged_row(a_indptr, a_indices, a_data, wa, b_indptr, b_indices, b_data, wb, r,
+                    indices, data, indptr[r])
     return indptr, indices, data
 
 
