@@ -42,3 +42,32 @@ def test_fixed_policies_never_change_the_count(monkeypatch):
     for policy in (ThreadPolicy(most=2), ThreadPolicy(adaptive=True, most=1)):
         _run(policy, {2: 0.100, 1: 0.010}.get, 2000)
         assert policy.count == policy.most and policy.history == []
+
+
+def test_the_compiled_cg_gives_the_same_bits_at_any_thread_count():
+    # the policy may change the count during a run, so no result may depend on it; CG's dot
+    # products are the one parallel reduction (summed in fixed blocks)
+    import numba as nb
+    import numpy as np
+    import pytest
+    import scipy.sparse as sp
+
+    from particleflow.testing import component
+
+    if nb.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("one thread only on this machine")
+    n = 3000
+    rng = np.random.default_rng(3)
+    off = sp.random(n, n, density=0.002, random_state=rng)
+    matrix = (off + off.T + sp.diags(np.full(n, 10.0))).tocsr()
+    rhs = rng.normal(size=n)
+    solutions = []
+    before = nb.get_num_threads()
+    try:
+        for count in (1, 2):
+            nb.set_num_threads(count)
+            solution, _ = component("linear_solver", "cg").solve(matrix, rhs, np.zeros(n))
+            solutions.append(solution)
+    finally:
+        nb.set_num_threads(before)
+    assert np.array_equal(solutions[0], solutions[1])

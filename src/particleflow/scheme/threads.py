@@ -16,9 +16,10 @@ the trials stay at least every thousand steps: a load that went away does not ma
 thread faster. ``PARTICLEFLOW_THREADS = fixed`` in the environment keeps numba's thread count
 throughout.
 
-Changing the thread count changes no result: the default models' parallel loops write each
-particle's or row's value independently, and the linear solver runs serially, so a run's probe
-table is the same to the bit with one thread or two (docs/performance.md).
+Changing the thread count changes no result: the parallel loops write each particle's or row's
+value on its own, the V-cycle CG runs serially, and the compiled Jacobi-CG sums its dot
+products in fixed blocks (models/linear_solver/cg.py), so a run's probe table is the same to the
+bit with one thread or two (docs/performance.md; tests/test_threads.py).
 """
 
 from __future__ import annotations

@@ -15,30 +15,53 @@ from ...core.interfaces import LinearSolver, SolveInfo
 from ...core.params import Param
 
 
+#: the dot products are summed in this many fixed blocks, then the blocks in order: a sum
+#: split by thread would round differently with one thread than with two, and the thread
+#: count may change during a run (scheme/threads.py); this way a run is the same at any count
+BLOCKS = 64
+
+
 @nb.njit(cache=True, parallel=True)
 def _product_and_dot(indptr, indices, data, p, q):
     """q = A p, and returns p . q (one pass over the matrix)."""
+    n = p.size
+    partial = np.zeros(BLOCKS)
+    for block in nb.prange(BLOCKS):
+        part = 0.0
+        for r in range(block * n // BLOCKS, (block + 1) * n // BLOCKS):
+            s = 0.0
+            for k in range(indptr[r], indptr[r + 1]):
+                s += data[k] * p[indices[k]]
+            q[r] = s
+            part += p[r] * s
+        partial[block] = part
     total = 0.0
-    for r in nb.prange(p.size):
-        s = 0.0
-        for k in range(indptr[r], indptr[r + 1]):
-            s += data[k] * p[indices[k]]
-        q[r] = s
-        total += p[r] * s
+    for block in range(BLOCKS):
+        total += partial[block]
     return total
 
 
 @nb.njit(cache=True, parallel=True)
 def _update(x, residual, z, p, q, inverse_diagonal, step):
     """x += step p, r -= step q, z = M^-1 r; returns (r . z, r . r)."""
+    n = x.size
+    partial = np.zeros((BLOCKS, 2))
+    for block in nb.prange(BLOCKS):
+        rz = 0.0
+        rr = 0.0
+        for r in range(block * n // BLOCKS, (block + 1) * n // BLOCKS):
+            x[r] += step * p[r]
+            residual[r] -= step * q[r]
+            z[r] = inverse_diagonal[r] * residual[r]
+            rz += residual[r] * z[r]
+            rr += residual[r] * residual[r]
+        partial[block, 0] = rz
+        partial[block, 1] = rr
     rz = 0.0
     rr = 0.0
-    for r in nb.prange(x.size):
-        x[r] += step * p[r]
-        residual[r] -= step * q[r]
-        z[r] = inverse_diagonal[r] * residual[r]
-        rz += residual[r] * z[r]
-        rr += residual[r] * residual[r]
+    for block in range(BLOCKS):
+        rz += partial[block, 0]
+        rr += partial[block, 1]
     return rz, rr
 
 
