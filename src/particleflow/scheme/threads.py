@@ -2,9 +2,10 @@
 
 On a quiet machine the parallel loops are fastest on every core. Next to other busy processes
 they are not: every parallel loop ends at a barrier that waits for the slowest thread, and a
-thread the OS has descheduled in favour of another process holds all the others up (one busy
-process made the 2-thread step of the paper's case ten times slower). One thread then runs on
-whichever core is free and pays no barrier.
+thread the OS has descheduled in favour of another process holds all the others up (next to
+one busy process the 2-thread step of the paper's case took 88-115 ms against 55-74 quiet,
+numba's omp layer; the one-thread step 65-67 ms either way: docs/performance.md). One thread
+then runs on whichever core is free and pays no barrier.
 
 :class:`ThreadPolicy` measures instead of guessing: it times windows of steps at the thread
 count in use, tries the other count for one window now and then, and keeps it if its median

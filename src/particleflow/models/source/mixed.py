@@ -35,6 +35,9 @@ class MixedSource(Source):
 
     def rhs(self, inputs):
         divergence_part = inputs.density / inputs.dt * inputs.divergence()
+        gamma = self.weight(inputs.dt)
+        if gamma == 0.0:
+            return divergence_part  # no density term: spare the truncated-kernel mask
         error = inputs.number_density - inputs.n0
         if self.density_error == "compression":
             error = np.maximum(error, 0.0)
@@ -43,5 +46,4 @@ class MixedSource(Source):
             # the fluid expanded: eq. 7 would pull those rows down by rho g l0 (docs/theory.md)
             error = np.where(inputs.truncated(), 0.0, error)
         density_part = inputs.density / inputs.dt**2 * error / inputs.n0
-        gamma = self.weight(inputs.dt)
         return (1.0 - gamma) * divergence_part - gamma * density_part
