@@ -8,7 +8,7 @@ import scipy.sparse as sp
 from hypothesis import given, settings, strategies as st
 
 from particleflow.core.interfaces import (FAMILIES, CollisionInputs, Neighbourhood, SourceInputs,
-                                         SurfaceInputs)
+                                         SurfaceInputs, WallInputs)
 from particleflow.core.lattice import (laplacian_lambda, reference_number_density,
                                        surface_vector_norm)
 from particleflow.core.loops import number_density
@@ -160,13 +160,61 @@ def test_boundary_fluid_carries_pressure_and_layers_fill_the_radius(name):
 @pytest.mark.parametrize("name", registered("boundary"))
 def test_boundary_dries_only_wall_particles_and_keeps_a_full_one_wet(name):
     boundary = component("boundary", name)
+    # along x: fluid at 0 and 10 l0, a wall 1 l0 from the first (full), one 5 l0 from both
+    # (starved: no fluid within the reach of its pressure), a dummy between them
     kind = np.array([FLUID, WALL, WALL, DUMMY, FLUID], dtype=np.int8)
+    position = np.array([[0.0, 0.0], [1.0, 0.0], [5.0, 0.0], [3.0, 0.0], [10.0, 0.0]]) * SPACING
     n0 = 10.0
-    number_density = np.array([2.0, 2.0, 11.0, 2.0, 11.0])  # starved and compressed alike
-    dry = np.asarray(boundary.dry(number_density, n0, kind))
+    number_density = np.array([2.0, 11.0, 2.0, 2.0, 11.0])  # starved and compressed alike
+    reach = 2.1 * SPACING
+    inputs = WallInputs(position, number_density, find_neighbors(position, reach), kind, n0,
+                        component("kernel", "nonsingular"), reach)
+    dry = np.asarray(boundary.dry(inputs))
     assert dry.dtype == np.bool_ and dry.shape == kind.shape
     assert not dry[[0, 3, 4]].any()      # fluid is the free-surface model's, dummies never
-    assert dry[1] and not dry[2]         # a wall with no fluid against it is dry; a full one wet
+    assert dry[2] and not dry[1]         # a wall with no fluid against it is dry; a full one wet
+
+
+@pytest.mark.parametrize("name, test", [("wall-dummy", "number-density"),
+                                        ("wall-dummy", "waterline"),
+                                        ("extrapolated", "no-fluid")])
+def test_a_wall_particle_dries_by_its_models_test(name, test):
+    # number-density: by n alone, so a waterline wall with fluid next to it can be dry;
+    # waterline: short of n0 with fluid in reach, it takes the free surface's pressure;
+    # no-fluid: wet while any fluid lies within the reach, whatever its number density says
+    boundary = component("boundary", name, dry_test=test)
+    reach = 2.1 * SPACING
+    kind = np.array([FLUID, WALL, WALL, WALL], dtype=np.int8)
+    position = np.array([[0.0, 0.0], [2.05, 0.0], [2.15, 0.0], [-1.0, 0.0]]) * SPACING
+    inputs = WallInputs(position, np.array([5.0, 5.0, 5.0, 11.0]),
+                        find_neighbors(position, reach), kind, 10.0,
+                        component("kernel", "nonsingular"), reach)
+    dry = np.asarray(boundary.dry(inputs)).tolist()
+    waterline = boundary.waterline(inputs)
+    assert dry == {"no-fluid": [False, False, True, False],
+                   "number-density": [False, True, True, False],
+                   "waterline": [False, False, True, False]}[test]
+    if test == "waterline":
+        assert np.asarray(waterline).tolist() == [False, True, False, False]
+    else:
+        assert waterline is None
+
+
+@pytest.mark.parametrize("name", registered("boundary"))
+def test_boundary_waterline_is_none_or_wet_wall_particles(name):
+    boundary = component("boundary", name)
+    kind = np.array([FLUID, WALL, WALL, DUMMY], dtype=np.int8)
+    position = np.array([[0.0, 0.0], [1.0, 0.0], [5.0, 0.0], [2.0, 0.0]]) * SPACING
+    reach = 2.1 * SPACING
+    inputs = WallInputs(position, np.array([5.0, 5.0, 2.0, 5.0]),
+                        find_neighbors(position, reach), kind, 10.0,
+                        component("kernel", "nonsingular"), reach)
+    waterline = boundary.waterline(inputs)
+    if waterline is not None:
+        waterline = np.asarray(waterline)
+        assert waterline.dtype == np.bool_ and waterline.shape == kind.shape
+        assert not (waterline & (kind != WALL)).any()
+        assert not (waterline & np.asarray(boundary.dry(inputs))).any()
 
 
 @pytest.mark.parametrize("name", registered("boundary"))

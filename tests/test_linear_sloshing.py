@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from particleflow.analysis.linear_sloshing import (dynamic_pressure, forced_overrides,
-                                                   surface_elevation)
+                                                   response_errors, surface_elevation)
 from particleflow.analysis.sloshing_frequency import linear_frequency
 from particleflow.io.case_file import build_simulation, load_case
 from particleflow.scheme.simulation import single_threaded_blas
@@ -64,3 +64,16 @@ def test_forced_sloshing_below_resonance_follows_linear_theory_at_20_mm():
     eta = surface_elevation(L - 0.01, t, L, D, A, omega)
     gauge = forced["right_surface"] - still["right_surface"]
     assert np.abs(gauge - eta).max() < 0.5 * np.abs(eta).max()
+
+
+def test_response_errors_leave_out_the_initial_state_only():
+    # the record at t = 0 is the state before the forcing acts; the theory's t = 0 is the
+    # impulsive start's pressure, a different instant (analysis.linear_sloshing.response_errors)
+    t = np.linspace(0.0, 1.0, 101)
+    theory = dynamic_pressure(L, 0.0525, t, L, D, A, 0.5 * linear_frequency(L, D))
+    response = theory.copy()
+    response[0] = 0.0
+    assert response_errors(t, response, theory, [0.5, 1.0]) == [0.0, 0.0]
+    response[1] += 0.1 * np.abs(theory[t <= 0.5]).max()
+    errors = response_errors(t, response, theory, [0.5, 1.0])
+    assert abs(errors[0] - 0.1) < 1e-12 and 0.0 < errors[1] < errors[0]

@@ -84,8 +84,9 @@ def test_exact_projection_with_the_extrapolated_surface_is_an_orthogonal_project
     sim = _dam_break_before_pressure({"type": "exact", "stabilisation": 0.0},
                                      surface="extrapolated")
     sim.settings.clamp_negative_pressure = False
-    surface = sim.state.surface & sim.fluid
-    dirichlet = sim.state.surface & ~sim.fluid
+    # the waterline wall particles take the surface's pressure like the fluid's surface
+    surface = sim.state.surface & (sim.fluid | sim.waterline)
+    dirichlet = sim.state.surface & ~surface
     transfer = sim.surface_pressure.extrapolation(sim, surface, dirichlet)
     rows = sim.pressure_particles
     target = sim.carries & ~dirichlet

@@ -1,5 +1,6 @@
 """Still water in the paper's tank at 20 mm for 2 s: the default models keep it calm, the
-paper's own (eq. 3 kernel in eq. 4, the vector surface test, the Laplacian PPE) do not.
+paper's own (eq. 3 kernel in eq. 4, the vector surface test, the Laplacian PPE) do not; and
+the wall pressure does not jump from one step to the next.
 
 Measured mean fluid speed at 2.0 s: default 0.0007 m/s (0.0010 with eq. 7's density term,
 skipped next to the surface); with P = 0 on the surface particles (`surface_pressure` `zero`)
@@ -25,17 +26,40 @@ BOUND = 0.05
 CALM = 0.004
 
 
-def _mean_speed_at_the_end(extra):
+def _run(extra):
+    """Mean fluid speed at the end, and the largest step-to-step change of P1 after the
+    first 10 steps (Pa)."""
     sim = build_simulation(load_case(EXAMPLES / "sloshing_coarse.toml", STILL_20MM + extra))
+    column = [p.name for p in sim.probes].index("P1")
+    p1 = []
     with single_threaded_blas():
         while not sim.finished:
             sim.step()
+            p1.append(sim.probe_values[column])
     fluid = sim.state.kind == FLUID
-    return float(np.linalg.norm(sim.state.velocity[fluid], axis=1).mean())
+    jump = float(np.abs(np.diff(p1))[10:].max())
+    return float(np.linalg.norm(sim.state.velocity[fluid], axis=1).mean()), jump
 
 
-def test_still_water_stays_calm_with_the_default_models():
-    assert _mean_speed_at_the_end([]) < CALM
+def _mean_speed_at_the_end(extra):
+    return _run(extra)[0]
+
+
+@pytest.fixture(scope="module")
+def default_run():
+    return _run([])
+
+
+def test_still_water_stays_calm_with_the_default_models(default_run):
+    assert default_run[0] < CALM
+
+
+def test_the_wall_pressure_does_not_jump_in_still_water(default_run):
+    # measured: 0.02 Pa with the default walls; 33 Pa with Koshizuka's number-density dry test,
+    # whose waterline wall particles flip between P = 0 and a PPE unknown while water presses
+    # on them (docs/validation.md, "Wet and dry walls")
+    assert default_run[1] < 1.0
+    assert _run(["components.boundary.dry_test=number-density"])[1] > 10.0
 
 
 def test_still_water_with_the_surface_at_the_particles_fails_the_calm_bound():

@@ -70,11 +70,17 @@ def forced_overrides(spacing: float, dt: float, end: float, amplitude: float,
 
 
 def response_errors(time, response, theory, ends) -> list[float]:
-    """max |response - theory| until each of ``ends`` (s), as a fraction of the theory's largest
-    magnitude over that window."""
+    """max |response - theory| over 0 < t <= end for each of ``ends`` (s), as a fraction of the
+    theory's largest magnitude over that window.
+
+    The sample at t = 0 is left out: a run's record there is its initial state, before the
+    forcing's acceleration X''(0) = A omega^2 has acted, while the theory at t = 0 is the instant
+    after (the impulsive pressure -rho [(x - L/2) X''(0) + ...] of an incompressible fluid set
+    in motion: -24 Pa at P1, 44 % of the theory's largest value until 0.5 s). From the first
+    step on the two are the same instant's pressure (measured: 23.8 against 24.2 Pa at P1)."""
     errors = []
     for end in ends:
-        window = time <= end + 1e-12
+        window = (time > 0.0) & (time <= end + 1e-12)
         scale = float(np.abs(theory[window]).max()) or 1.0
         errors.append(float(np.abs(response[window] - theory[window]).max()) / scale)
     return errors

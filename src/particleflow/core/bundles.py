@@ -61,6 +61,21 @@ class SurfaceInputs:
 
 
 @dataclass
+class WallInputs:
+    """What a boundary model reads to tell dry wall particles (P = 0) from wet ones."""
+
+    position: np.ndarray
+    number_density: np.ndarray
+    neighbors: object
+    kind: np.ndarray
+    n0: float
+    kernel: Kernel
+    #: m: the largest radius over which a wall particle's pressure acts on the fluid (the
+    #: gradient's and the Laplacian's): farther fluid does not feel it
+    reach: float
+
+
+@dataclass
 class CollisionInputs:
     """What a collision model works on: it changes ``position`` and ``velocity`` in place."""
 

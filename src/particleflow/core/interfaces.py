@@ -8,8 +8,8 @@ arrays it acts on. The bundles (core/bundles.py):
   CSR lists holding every particle within the search radius), the radius of influence ``re`` in
   metres, the reference number density ``n0`` at ``re``, the ``kernel`` whose compiled
   ``weight`` the loops call, and the Laplacian's ``lam`` (eq. 6);
-- :class:`SourceInputs` (PPE source), :class:`SurfaceInputs` (free surface) and
-  :class:`CollisionInputs` (collision);
+- :class:`SourceInputs` (PPE source), :class:`SurfaceInputs` (free surface),
+  :class:`WallInputs` (a boundary's dry walls) and :class:`CollisionInputs` (collision);
 - the simulation itself, during its stage, for the families that work on the whole step
   (projection, surface pressure, shifting, a wall model's extrapolation).
 
@@ -24,7 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .bundles import CollisionInputs, Neighbourhood, SourceInputs, SurfaceInputs
+from .bundles import (CollisionInputs, Neighbourhood, SourceInputs, SurfaceInputs,
+                      WallInputs)
 from .component import Component
 from .lattice import laplacian_lambda, reference_number_density
 
@@ -172,12 +173,18 @@ class Boundary(Component):
         """(wall layers, dummy layers) needed for full neighbourhoods next to a wall."""
 
     @abstractmethod
-    def dry(self, number_density: np.ndarray, n0: float, kind: np.ndarray) -> np.ndarray:
+    def dry(self, inputs: WallInputs) -> np.ndarray:
         """Mask of the wall particles that take P = 0 (no fluid to push against them).
 
         The free-surface model decides for fluid particles only: its tests are built for fluid
         neighbourhoods, and a wall particle with fluid pressed against it looks one-sided too.
         """
+
+    def waterline(self, inputs: WallInputs) -> np.ndarray | None:
+        """Mask of the wall particles at the waterline that take the free-surface model's
+        pressure (extrapolated from the fluid beneath, like the fluid's surface particles)
+        instead of being unknowns or dry; None (the default): none."""
+        return None
 
     def pressure_extrapolation(self, sim, dirichlet):
         """None (the default): every pressure-carrying wall particle is a PPE unknown. A wall

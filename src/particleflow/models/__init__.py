@@ -79,7 +79,8 @@ DEFAULTS = {
 }
 
 #: The paper's scheme, model by model (eq. 3 kernel, eq. 4 gradient, eq. 5-6 Laplacian, eq. 7
-#: mixed source, eq. 8-9 surface test, the Laplacian PPE): ``[scheme] preset = "paper"``.
+#: mixed source, eq. 8-9 surface test, the Laplacian PPE, walls dry by Koshizuka's number
+#: density test): ``[scheme] preset = "paper"``.
 PAPER = {
     "kernel": "nonsingular",
     "gradient": "momentum-conserving",
@@ -88,7 +89,7 @@ PAPER = {
     "source": {"type": "mixed", "near_surface": "correct"},
     "free_surface": "vector-f",
     "surface_pressure": "zero",
-    "boundary": "wall-dummy",
+    "boundary": {"type": "wall-dummy", "dry_test": "number-density"},
     "collision": "koshizuka",
     "linear_solver": "amg-cg",
     "motion": "fixed",

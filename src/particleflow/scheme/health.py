@@ -50,6 +50,25 @@ def _particles(indices, position, values=None, unit="") -> str:
     return "; ".join(shown) + more
 
 
+def _worst_rows(sim) -> str:
+    """Where a PPE that did not converge is furthest from its equations: the particles of the
+    rows with the largest residual |b - A x|."""
+    system = sim.ppe_system
+    if system is None:
+        return ""
+    matrix, rhs, solution, free = system
+    residual = np.where(free, np.abs(rhs - matrix @ solution), 0.0)
+    worst = np.argsort(residual)[::-1][:SHOWN]
+    worst = worst[residual[worst] > 0.0]
+    if not worst.size:
+        return ""
+    particles = sim.pressure_particles[worst]
+    values = np.zeros(sim.state.count)
+    values[particles] = residual[worst]
+    return "; largest residuals at particles " + _particles(particles, sim.state.position,
+                                                            values)
+
+
 @dataclass
 class Health:
     courant: float = HEALTH_PARAMS["courant"].default
@@ -83,6 +102,11 @@ class Health:
                                       f"{np.count_nonzero(bad)} particles, "
                                       f"#{np.flatnonzero(bad)[:SHOWN].tolist()}")
         found, warnings = [], []
+        info = sim.solve_info  # read before escaped particles are removed: it names rows
+        if info is not None and info.residual > self.ppe_residual:
+            found.append(("ppe", f"{where}: the PPE did not converge: relative residual "
+                                 f"{info.residual:.3g} after {info.iterations} iterations "
+                                 f"(bound {self.ppe_residual:g}){_worst_rows(sim)}"))
         low, high = self._domain(state)
         outside = np.flatnonzero(fluid & ((state.position < low) | (state.position > high))
                                  .any(axis=1))
@@ -101,11 +125,6 @@ class Health:
             self.warnings["escape"] += 1
             warnings.append(message + f"; removed ({gone} gone in all)")
             state, fluid = sim.state, sim.fluid
-        info = sim.solve_info
-        if info is not None and info.residual > self.ppe_residual:
-            found.append(("ppe", f"{where}: the PPE did not converge: relative residual "
-                                 f"{info.residual:.3g} after {info.iterations} iterations "
-                                 f"(bound {self.ppe_residual:g})"))
         speed = np.linalg.norm(state.velocity[fluid], axis=1) if fluid.any() else np.zeros(1)
         fastest = int(np.argmax(speed))
         number = speed[fastest] * s.dt / s.spacing

@@ -35,6 +35,7 @@ class Simulation:
         self.pipeline = pipeline or Pipeline(mps_stages())
         self.neighbors = None
         self.solve_info = None
+        self.ppe_system = None  # the last PPE (matrix, rhs, solution, free rows) solved
         self.timings: dict[str, float] = {}
         self.probe_values: list[float] = []
         #: the compiled loops' thread count, adapted to the machine's load (scheme/threads.py)
@@ -63,6 +64,7 @@ class Simulation:
         self.original_index = self.original_index[keep]
         self.state.keep(keep)
         self.neighbors = None
+        self.ppe_system = None  # its rows were the particles before the removal
         self.refresh_masks()
 
     def _reference_constants(self) -> None:
@@ -101,6 +103,8 @@ class Simulation:
         self.pressure_particles = np.flatnonzero(self.carries)
         self.pressure_row = np.full(kind.size, -1, dtype=np.int64)
         self.pressure_row[self.pressure_particles] = np.arange(self.pressure_particles.size)
+        # wall particles that take the free surface's pressure (set by the surface stage)
+        self.waterline = np.zeros(kind.size, dtype=np.bool_)
 
     def read_probes(self) -> list[float]:
         self.probe_values = [probe.read(self) for probe in self.probes]

@@ -24,7 +24,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..core.errors import SimulationError
-from ..core.interfaces import CollisionInputs, SourceInputs, SurfaceInputs
+from ..core.interfaces import CollisionInputs, SourceInputs, SurfaceInputs, WallInputs
 from ..core.loops import neighbours_of, number_density, number_density_rate
 from ..core.neighbors import find_neighbors
 
@@ -74,9 +74,15 @@ def surface(sim) -> None:
                            sim.settings.radii["number_density"], sim.n0["number_density"],
                            sim.kernel, sim.surface_vector_norm)
     fluid_surface = np.asarray(sim.free_surface.detect(inputs), dtype=np.bool_) & sim.fluid
-    dry_walls = np.asarray(sim.boundary.dry(state.number_density, sim.n0["number_density"],
-                                            state.kind), dtype=np.bool_)
-    state.surface = fluid_surface | dry_walls
+    radii = sim.settings.radii
+    walls = WallInputs(state.position, state.number_density, sim.neighbors, state.kind,
+                       sim.n0["number_density"], sim.kernel,
+                       max(radii["gradient"], radii["laplacian"]))
+    dry_walls = np.asarray(sim.boundary.dry(walls), dtype=np.bool_)
+    waterline = sim.boundary.waterline(walls)
+    sim.waterline = (np.zeros(state.count, dtype=np.bool_) if waterline is None
+                     else np.asarray(waterline, dtype=np.bool_) & ~dry_walls)
+    state.surface = fluid_surface | dry_walls | sim.waterline
 
 
 def _assemble(sim, dirichlet):
@@ -145,7 +151,7 @@ def _reduce(matrix, rhs, free, transfer, head):
 
 def _surface_condition(sim, dirichlet):
     """The surface model's map S of the fluid surface rows (None: P = 0 there, Dirichlet)."""
-    fluid_surface = sim.state.surface & sim.fluid & ~dirichlet
+    fluid_surface = sim.state.surface & (sim.fluid | sim.waterline) & ~dirichlet
     return sim.surface_pressure.extrapolation(sim, fluid_surface, dirichlet), fluid_surface
 
 
@@ -178,7 +184,7 @@ def pressure(sim) -> None:
     state, s = sim.state, sim.settings
     start = time.perf_counter()
     rows = sim.pressure_particles
-    dirichlet = state.surface & ~sim.fluid
+    dirichlet = state.surface & ~sim.fluid & ~sim.waterline
     surface_map, fluid_surface = _surface_condition(sim, dirichlet)
     if surface_map is None:
         dirichlet = state.surface.copy()
@@ -212,6 +218,8 @@ def pressure(sim) -> None:
         solution, info = sim.linear_solver.solve(matrix, rhs, np.where(free, state.pressure[rows],
                                                                        0.0))
         sim.solve_info = info
+        # kept for the health check, which names the worst rows of a PPE that did not converge
+        sim.ppe_system = (matrix, rhs, solution, free)
         sim.timings["preconditioner"] = info.setup_seconds
         sim.timings["solve"] = info.solve_seconds
         solution = np.where(free, solution, 0.0)

@@ -25,12 +25,20 @@ class ExtrapolatedWallBoundary(WallDummyBoundary):
     above on wall rows; h: the head term), and the system solved is T^T A T P_fluid = T^T (b -
     A h): the Galerkin reduction keeps A symmetric positive definite, and with the exact
     projection (A = G^T G) it is exactly the least-squares projection over the pressures this
-    wall allows. Dry walls (``dry_ratio``, as wall-dummy) keep P = 0."""
+    wall allows. Dry walls keep P = 0: by default (``dry_test = "no-fluid"``) those with no fluid
+    within the reach of their pressure, where their weight in every fluid equation is zero,
+    so a wall particle turns wet or dry without a jump in the PPE (``"number-density"``:
+    n < ``dry_ratio`` n0, Koshizuka's test)."""
 
     name = "extrapolated"
     reference = ("Adami, Hu & Adams, J. Comput. Phys. 231 (2012) 7057 (generalised wall "
                  "boundary condition); wall layers as Koshizuka, Nobe & Oka 1998")
-    params = {"dry_ratio": WallDummyBoundary.params["dry_ratio"],
+    # its walls take the fluid's pressure already: no waterline of surface-extrapolated walls
+    params = {"dry_test": Param("no-fluid", "which wall particles take P = 0: 'no-fluid' (no "
+                                            "fluid within the reach of their pressure) or "
+                                            "'number-density' (n below dry_ratio n0)",
+                                kind=str, choices=("no-fluid", "number-density")),
+              "dry_ratio": WallDummyBoundary.params["dry_ratio"],
               "acceleration_step": Param(1e-4, "s: half-width of the central difference that "
                                                "gives the walls' acceleration", low=0.0,
                                          low_open=True)}

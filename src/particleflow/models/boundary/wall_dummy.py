@@ -3,22 +3,61 @@
 import math
 
 from ...core.interfaces import Boundary
+from ...core.loops import neighbours_of
 from ...core.params import Param
-from ...core.state import DUMMY, WALL
+from ...core.state import DUMMY, FLUID, WALL
 
 
 class WallDummyBoundary(Boundary):
     """One layer of wall particles (in the PPE) and enough dummy layers behind it that a wall
-    particle and a fluid particle next to the wall both have full neighbourhoods."""
+    particle and a fluid particle next to the wall both have full neighbourhoods.
+
+    A wall particle with no fluid to push against takes P = 0 (dry). ``dry_test =
+    "waterline"`` (the default): dry when no fluid particle lies within the reach of its
+    pressure (the gradient's and the Laplacian's radii), so it turns dry or wet only where its
+    weight in every fluid particle's equations is zero; a wall particle with fluid in reach but
+    its number density below ``dry_ratio`` n0 (at the waterline) takes the free-surface model's
+    pressure, extrapolated from the fluid beneath like the fluid's own surface particles, so it
+    neither flips between P = 0 and a PPE unknown while fluid is next to it, nor, as an unknown
+    with little fluid to fix it, takes hundreds of pascals above the water (measured: 400-600 Pa
+    at 8 mm, which held the contact line down). ``"number-density"`` (Koshizuka's test, the
+    paper's): dry when n < ``dry_ratio`` n0; a wall particle at the waterline then flips while
+    fluid presses on it, and each flip gave it an impulsive pressure for a step (1.6 kPa in
+    still water at 8 mm, and 14 Pa at P1, 180 mm below; docs/validation.md, "Wet and dry
+    walls")."""
 
     name = "wall-dummy"
     reference = "Koshizuka, Nobe & Oka 1998"
-    params = {"dry_ratio": Param(0.97, "a wall particle whose number density is below this "
-                                       "times n0 is dry (P = 0)", low=0.0, high=1.0)}
+    params = {
+        "dry_test": Param("waterline", "which wall particles take P = 0: 'waterline' (no fluid "
+                                       "within the reach of their pressure; the surface's "
+                                       "pressure where n < dry_ratio n0) or 'number-density' "
+                                       "(n below dry_ratio n0)",
+                          kind=str, choices=("waterline", "number-density")),
+        "dry_ratio": Param(0.97, "below this times n0 a wall particle is at the waterline "
+                                 "('waterline') or dry ('number-density')",
+                           low=0.0, high=1.0),
+    }
 
-    def dry(self, number_density, n0, kind):
-        # wet wall particles have fluid where the missing lattice neighbours would be
-        return (kind == WALL) & (number_density < self.dry_ratio * n0)
+    def _reached(self, inputs):
+        """Wall particles with a fluid particle within the reach of their pressure."""
+        return (inputs.kind == WALL) & neighbours_of(inputs.position, inputs.neighbors,
+                                                     inputs.reach, inputs.kernel,
+                                                     inputs.kind == FLUID)
+
+    def _short(self, inputs):
+        return (inputs.kind == WALL) & (inputs.number_density < self.dry_ratio * inputs.n0)
+
+    def dry(self, inputs):
+        if self.dry_test == "number-density":
+            # wet wall particles have fluid where the missing lattice neighbours would be
+            return self._short(inputs)
+        return (inputs.kind == WALL) & ~self._reached(inputs)  # 'waterline', 'no-fluid'
+
+    def waterline(self, inputs):
+        if self.dry_test != "waterline":
+            return None
+        return self._short(inputs) & self._reached(inputs)
 
     def carries_pressure(self, kind):
         return kind != DUMMY
