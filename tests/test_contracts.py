@@ -11,7 +11,7 @@ from particleflow.core.interfaces import (FAMILIES, CollisionInputs, Neighbourho
                                          SurfaceInputs, WallInputs)
 from particleflow.core.lattice import (laplacian_lambda, reference_number_density,
                                        surface_vector_norm)
-from particleflow.core.loops import number_density
+from particleflow.core.loops import neighbours_of, number_density
 from particleflow.core.state import DUMMY, FLUID, WALL
 
 from particleflow.testing import (REGISTRY, component, find_neighbors, interior, lattice,
@@ -157,6 +157,14 @@ def test_boundary_fluid_carries_pressure_and_layers_fill_the_radius(name):
     assert walls >= 1 and walls + dummies + 1 > 3.1
 
 
+def _wall_inputs(position, number_density, kind, n0, reach):
+    """A boundary's bundle on hand-placed particles, reach test as the surface stage has it."""
+    neighbors = find_neighbors(position, reach)
+    return WallInputs(number_density, kind, n0,
+                      lambda: neighbours_of(position, neighbors, reach,
+                                            component("kernel", "nonsingular"), kind == FLUID))
+
+
 @pytest.mark.parametrize("name", registered("boundary"))
 def test_boundary_dries_only_wall_particles_and_keeps_a_full_one_wet(name):
     boundary = component("boundary", name)
@@ -167,8 +175,7 @@ def test_boundary_dries_only_wall_particles_and_keeps_a_full_one_wet(name):
     n0 = 10.0
     number_density = np.array([2.0, 11.0, 2.0, 2.0, 11.0])  # starved and compressed alike
     reach = 2.1 * SPACING
-    inputs = WallInputs(position, number_density, find_neighbors(position, reach), kind, n0,
-                        component("kernel", "nonsingular"), reach)
+    inputs = _wall_inputs(position, number_density, kind, n0, reach)
     dry = np.asarray(boundary.dry(inputs))
     assert dry.dtype == np.bool_ and dry.shape == kind.shape
     assert not dry[[0, 3, 4]].any()      # fluid is the free-surface model's, dummies never
@@ -186,9 +193,7 @@ def test_a_wall_particle_dries_by_its_models_test(name, test):
     reach = 2.1 * SPACING
     kind = np.array([FLUID, WALL, WALL, WALL], dtype=np.int8)
     position = np.array([[0.0, 0.0], [2.05, 0.0], [2.15, 0.0], [-1.0, 0.0]]) * SPACING
-    inputs = WallInputs(position, np.array([5.0, 5.0, 5.0, 11.0]),
-                        find_neighbors(position, reach), kind, 10.0,
-                        component("kernel", "nonsingular"), reach)
+    inputs = _wall_inputs(position, np.array([5.0, 5.0, 5.0, 11.0]), kind, 10.0, reach)
     dry = np.asarray(boundary.dry(inputs)).tolist()
     waterline = boundary.waterline(inputs)
     assert dry == {"no-fluid": [False, False, True, False],
@@ -206,9 +211,7 @@ def test_boundary_waterline_is_none_or_wet_wall_particles(name):
     kind = np.array([FLUID, WALL, WALL, DUMMY], dtype=np.int8)
     position = np.array([[0.0, 0.0], [1.0, 0.0], [5.0, 0.0], [2.0, 0.0]]) * SPACING
     reach = 2.1 * SPACING
-    inputs = WallInputs(position, np.array([5.0, 5.0, 2.0, 5.0]),
-                        find_neighbors(position, reach), kind, 10.0,
-                        component("kernel", "nonsingular"), reach)
+    inputs = _wall_inputs(position, np.array([5.0, 5.0, 2.0, 5.0]), kind, 10.0, reach)
     waterline = boundary.waterline(inputs)
     if waterline is not None:
         waterline = np.asarray(waterline)

@@ -64,15 +64,13 @@ class SurfaceInputs:
 class WallInputs:
     """What a boundary model reads to tell dry wall particles (P = 0) from wet ones."""
 
-    position: np.ndarray
     number_density: np.ndarray
-    neighbors: object
     kind: np.ndarray
     n0: float
-    kernel: Kernel
-    #: m: the largest radius over which a wall particle's pressure acts on the fluid (the
-    #: gradient's and the Laplacian's): farther fluid does not feel it
-    reach: float
+    #: () -> (N,) bool: particles with a fluid particle within the reach of their pressure
+    #: (the larger of the gradient's and the Laplacian's radii; farther fluid does not feel
+    #: it); a pass over the pairs, made once a step and only when asked for
+    fluid_in_reach: "callable"
 
 
 @dataclass

@@ -17,6 +17,7 @@ The simulation then advances the clock and reads the probes.
 
 from __future__ import annotations
 
+import functools
 import time
 
 import numba as nb
@@ -75,9 +76,11 @@ def surface(sim) -> None:
                            sim.kernel, sim.surface_vector_norm)
     fluid_surface = np.asarray(sim.free_surface.detect(inputs), dtype=np.bool_) & sim.fluid
     radii = sim.settings.radii
-    walls = WallInputs(state.position, state.number_density, sim.neighbors, state.kind,
-                       sim.n0["number_density"], sim.kernel,
-                       max(radii["gradient"], radii["laplacian"]))
+    reach = max(radii["gradient"], radii["laplacian"])
+    walls = WallInputs(state.number_density, state.kind, sim.n0["number_density"],
+                       # cached: a model may ask in its dry and its waterline test alike
+                       functools.cache(lambda: neighbours_of(state.position, sim.neighbors,
+                                                             reach, sim.kernel, sim.fluid)))
     dry_walls = np.asarray(sim.boundary.dry(walls), dtype=np.bool_)
     waterline = sim.boundary.waterline(walls)
     sim.waterline = (np.zeros(state.count, dtype=np.bool_) if waterline is None

@@ -3,9 +3,8 @@
 import math
 
 from ...core.interfaces import Boundary
-from ...core.loops import neighbours_of
 from ...core.params import Param
-from ...core.state import DUMMY, FLUID, WALL
+from ...core.state import DUMMY, WALL
 
 
 class WallDummyBoundary(Boundary):
@@ -39,11 +38,10 @@ class WallDummyBoundary(Boundary):
                            low=0.0, high=1.0),
     }
 
-    def _reached(self, inputs):
+    @staticmethod
+    def _reached(inputs):
         """Wall particles with a fluid particle within the reach of their pressure."""
-        return (inputs.kind == WALL) & neighbours_of(inputs.position, inputs.neighbors,
-                                                     inputs.reach, inputs.kernel,
-                                                     inputs.kind == FLUID)
+        return (inputs.kind == WALL) & inputs.fluid_in_reach()
 
     def _short(self, inputs):
         return (inputs.kind == WALL) & (inputs.number_density < self.dry_ratio * inputs.n0)
