@@ -25,6 +25,9 @@ class Neighbourhood:
     kernel: Kernel
     #: eq. 6's lambda, which only the Laplacian divides by
     lam: float = float("nan")
+    #: a renormalising gradient's per-particle correction for this step (the state's), or
+    #: None: the gradient computes it from the positions (models/gradient/renormalisation.py)
+    renormalisation: np.ndarray | None = None
 
     @property
     def dimensions(self) -> int:

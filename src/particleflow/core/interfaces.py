@@ -82,6 +82,11 @@ class Gradient(Component):
         """The n0 that eq. 4 divides by: the kernel's, unless the model weighs pairs its own way."""
         return reference_number_density(kernel, dimensions, spacing, re)
 
+    def prepare_step(self, sim) -> None:
+        """Called at the start of every pressure stage, before the step's first use of the
+        gradient (the PPE's matrix and source, then the correction): a gradient that carries
+        state from step to step updates it here. Nothing by default."""
+
 
 class Laplacian(Component):
     """Laplacian <lap phi>_i and its matrix form for the pressure Poisson equation."""

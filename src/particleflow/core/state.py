@@ -27,6 +27,9 @@ class ParticleState:
     number_density: np.ndarray = field(default=None)
     surface: np.ndarray = field(default=None)
     reference_position: np.ndarray = field(default=None)
+    #: a renormalising gradient's per-particle correction, relaxed from step to step
+    #: (models/gradient/renormalisation.py); zero: no correction
+    renormalisation: np.ndarray = field(default=None)
     time: float = 0.0
     step: int = 0
 
@@ -45,6 +48,8 @@ class ParticleState:
             self.surface = np.zeros(n, dtype=np.bool_)
         if self.reference_position is None:
             self.reference_position = self.position.copy()
+        if self.renormalisation is None:
+            self.renormalisation = np.zeros((n, dim * dim + 1))
 
     @property
     def count(self) -> int:
@@ -71,4 +76,4 @@ class ParticleState:
 
 #: the per-particle arrays of a state (what :meth:`ParticleState.keep` slices)
 PER_PARTICLE = ("position", "velocity", "kind", "pressure", "number_density", "surface",
-                "reference_position")
+                "reference_position", "renormalisation")

@@ -1,7 +1,8 @@
 """Checkpoints: the whole state a run needs to go on, as plain arrays in a .npz (no pickle).
 
 ``checkpoints/step_NNNNNNNNN.npz`` holds the particle state (positions, velocities, kinds,
-pressure for the warm start, number density, surface mask, reference positions, time, step),
+pressure for the warm start, number density, surface mask, reference positions, a renormalising
+gradient's relaxed correction, time, step),
 the neighbour lists the next step's explicit stage reuses, and whatever each component carries
 between steps (``Component.checkpoint_state``: the AMG solver's build matrix and rebuild age).
 Probes read the state afresh each step and the motion is a function of time, so nothing else
@@ -24,7 +25,9 @@ from .atomic import temporary_sibling
 
 FORMAT = 1
 STATE_FIELDS = ("position", "velocity", "kind", "pressure", "number_density", "surface",
-                "reference_position")
+                "reference_position", "renormalisation")
+#: fields a checkpoint written before they existed may lack: the state keeps its initial value
+OPTIONAL_FIELDS = ("renormalisation",)
 
 
 def checkpoint_folder(run_folder: str | Path) -> Path:
@@ -92,7 +95,7 @@ def check_arrays(sim, arrays: dict[str, np.ndarray]) -> None:
     process instead of failing cleanly."""
     state = sim.state
     for name in STATE_FIELDS + ("time", "step"):
-        if f"state.{name}" not in arrays:
+        if f"state.{name}" not in arrays and name not in OPTIONAL_FIELDS:
             raise ValueError(f"the checkpoint has no state.{name}")
     removed = arrays.get("state.removed", np.zeros(0, dtype=np.int64))
     if not np.array_equal(removed, sim.removed):
@@ -102,6 +105,8 @@ def check_arrays(sim, arrays: dict[str, np.ndarray]) -> None:
         raise ValueError("the checkpoint's particles do not match the case (another case, or "
                          "the case file changed)")
     for name in STATE_FIELDS:
+        if f"state.{name}" not in arrays:
+            continue
         value, current = arrays[f"state.{name}"], getattr(state, name)
         if value.shape != current.shape or value.dtype.kind != current.dtype.kind:
             raise ValueError(f"state.{name} has shape {value.shape} and type {value.dtype}, "
@@ -149,7 +154,8 @@ def restore_checkpoint(sim, arrays: dict[str, np.ndarray]) -> None:
     state = sim.state
     check_arrays(sim, arrays)
     for name in STATE_FIELDS:
-        setattr(state, name, arrays[f"state.{name}"].copy())
+        if f"state.{name}" in arrays:
+            setattr(state, name, arrays[f"state.{name}"].copy())
     state.time = float(arrays["state.time"])
     state.step = int(arrays["state.step"])
     if "neighbors.indptr" in arrays:

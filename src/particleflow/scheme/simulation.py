@@ -91,7 +91,8 @@ class Simulation:
         radius, density = self._OPERATOR_USES[use]
         return Neighbourhood(self.state.position, self.neighbors, self.settings.radii[radius],
                              self.n0[density], self.kernel,
-                             self.lam if use == "laplacian" else float("nan"))
+                             self.lam if use == "laplacian" else float("nan"),
+                             None if use == "laplacian" else self.state.renormalisation)
 
     def refresh_masks(self) -> None:
         """Masks that depend only on the particle kinds (call after changing the kinds)."""

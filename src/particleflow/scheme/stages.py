@@ -186,6 +186,7 @@ def pressure(sim) -> None:
     """
     state, s = sim.state, sim.settings
     start = time.perf_counter()
+    sim.gradient.prepare_step(sim)
     rows = sim.pressure_particles
     dirichlet = state.surface & ~sim.fluid & ~sim.waterline
     surface_map, fluid_surface = _surface_condition(sim, dirichlet)

@@ -5,8 +5,12 @@ import numpy as np
 
 from ...core.interfaces import Gradient
 from ...core.loops import squared_distance
+from ...core.params import Param
 from ...core.specialise import specialise
-from ...core.templates import along_pair, vector_pair_sum
+from ...core.templates import along_pair, scalar_pair_sum, vector_pair_sum
+from ..divergence.mps import divergence_term
+from .renormalisation import (packed_pressure_sum, renormalisation, renormalised_divergence_term,
+                              renormalised_pair, renormalised_pressure_pair, smoothed)
 
 
 @nb.njit(cache=True, inline="always")
@@ -16,10 +20,12 @@ def pair_sum_coefficient(pressure, i, j, r2, weight):
 
 
 @nb.njit(parallel=True)  # cached through core.specialise
-def gradient_rows_loop(position, indptr, indices, target, carries, re, scale, w):
+def gradient_rows_loop(position, field, indptr, indices, target, carries, re, scale, w,
+                       component):
     """Eq. 4's matrix G by rows: for target particle i, entries (column, vector) start at
     ``start[i]``: first (i, sum_j g_ij), then (j, g_ij) for every carrying neighbour within re,
-    g_ij = scale w(r_ij) r_ij / r_ij^2 (the coefficient of P_j in <grad P>_i)."""
+    g_ij = scale w(r_ij) component(r_ij) / r_ij^2 (the coefficient of P_j in <grad P>_i;
+    ``component`` is r_ij itself or, renormalised, M_ij r_ij, reading ``field``)."""
     n, dim = position.shape
     re2 = re * re
     count = np.zeros(n + 1, dtype=np.int64)
@@ -52,19 +58,62 @@ def gradient_rows_loop(position, indptr, indices, target, carries, re, scale, w)
             c = scale / r2 * w(np.sqrt(r2), re)
             column[slot] = j
             for d in range(dim):
-                value = c * (position[j, d] - position[i, d])
+                value = c * component(position, field, i, j, d)
                 vector[slot, d] = value
                 vector[diagonal, d] += value
             slot += 1
     return start, column, vector
 
 
+_NO_FIELD = np.zeros((0, 0))
+
 
 class MomentumConservingGradient(Gradient):
-    """Pairwise antisymmetric, so sum_i <grad P>_i = 0 and pair forces are repulsive."""
+    """Pairwise antisymmetric, so sum_i <grad P>_i = 0 and pair forces are repulsive.
+
+    ``correction = "symmetric"`` renormalises each pair, r_ij -> M_ij r_ij with a symmetric
+    pair matrix built from both particles' inverse moment matrices (models/gradient/
+    renormalisation.py): exact for linear fields on a strained or stirred arrangement and still
+    antisymmetric, so minus its transpose stays a divergence and the exact projection exact."""
 
     name = "momentum-conserving"
     reference = "Tanaka & Masunaga, J. Comput. Phys. 229 (2010) 4279-4290; paper eq. 4"
+    params = {"correction": Param("none", "renormalise each pair with the particles' inverse "
+                                  "moment matrices (symmetric) or not (none, eq. 4 as written)",
+                                  kind=str, choices=("none", "symmetric")),
+              "relaxation_time": Param(0.05, "time in which a particle's renormalisation "
+                                       "follows its neighbourhood (0: at once, which makes "
+                                       "still water unstable)", low=0.0, unit="s"),
+              "smoothing": Param(0, "passes of a neighbourhood mean over the correction "
+                                 "before it is relaxed (each reaches one gradient radius "
+                                 "further)", kind=int, low=0)}
+
+    def renormalisation(self, hood, corrected, carries):
+        """The packed pair renormalisation (the step's, where the neighbourhood carries it;
+        else made from the positions for the ``corrected`` particles), or None."""
+        if self.correction == "none":
+            return None
+        if hood.renormalisation is not None:
+            return hood.renormalisation
+        return renormalisation(hood, self.pair_weight(hood.kernel), corrected, carries)
+
+    def prepare_step(self, sim) -> None:
+        """The step's renormalisation: the previous one moved towards the positions' own by
+        dt / relaxation_time (a particle's correction follows its neighbourhood in a time
+        the lattice's own oscillations, a few steps long, do not see: corrected at once, the
+        pair force no longer stiffens as two particles close in, and still water at 8 mm
+        grew unstable from its bottom corners within 0.3 s; docs/validation.md)."""
+        if self.correction == "none":
+            return
+        state = sim.state
+        hood = sim.neighbourhood("gradient")
+        weight = self.pair_weight(hood.kernel)
+        target = renormalisation(hood, weight, sim.fluid, sim.carries)
+        if self.smoothing > 0:
+            target = smoothed(hood, weight, target, sim.fluid, self.smoothing)
+        share = 1.0 if self.relaxation_time <= 0.0 else min(
+            sim.settings.dt / self.relaxation_time, 1.0)
+        state.renormalisation = state.renormalisation + share * (target - state.renormalisation)
 
     def pair_weight(self, kernel):
         """The compiled w(r, re) of eq. 4: the simulation's kernel, as the paper writes it."""
@@ -74,9 +123,12 @@ class MomentumConservingGradient(Gradient):
         """Eq. 4 as a matrix, by rows: ``(start, column, vector)``, the entries of target i
         from ``start[i]``, first its own (the P_i of the pair sum), then one per carrying
         neighbour within re (see :func:`gradient_rows_loop`)."""
-        return specialise(gradient_rows_loop, self.pair_weight(hood.kernel))(
-            hood.position, hood.neighbors.indptr, hood.neighbors.indices, target, carries,
-            hood.re, hood.dimensions / hood.n0)
+        packed = self.renormalisation(hood, target, carries)
+        component = along_pair if packed is None else renormalised_pair
+        return specialise(gradient_rows_loop, self.pair_weight(hood.kernel),
+                          component=component)(
+            hood.position, _NO_FIELD if packed is None else packed, hood.neighbors.indptr,
+            hood.neighbors.indices, target, carries, hood.re, hood.dimensions / hood.n0)
 
     def matrix(self, hood, target, carries):
         """Eq. 4 as a sparse (N D, N) matrix: row i D + d is <d P/d x_d> at particle i."""
@@ -90,9 +142,31 @@ class MomentumConservingGradient(Gradient):
                              shape=(n * dim, n))
 
     def apply(self, hood, field, target, carries):
-        """<grad P>_i = D/n0 sum_j (P_j + P_i) r_ij / |r_ij|^2 w(|r_ij|)  (eq. 4)."""
+        """<grad P>_i = D/n0 sum_j (P_j + P_i) r_ij / |r_ij|^2 w(|r_ij|)  (eq. 4), with M_ij r_ij
+        for r_ij where renormalised."""
         out = np.empty_like(hood.position)
+        packed = self.renormalisation(hood, target, carries)
+        if packed is not None:
+            field = np.column_stack([field, packed])
+            coefficient, component = packed_pressure_sum, renormalised_pressure_pair
+        else:
+            coefficient, component = pair_sum_coefficient, along_pair
         return specialise(vector_pair_sum, self.pair_weight(hood.kernel),
-                          coefficient=pair_sum_coefficient, component=along_pair)(
+                          coefficient=coefficient, component=component)(
+            hood.position, field, hood.neighbors.indptr, hood.neighbors.indices, target,
+            carries, hood.re, hood.dimensions / hood.n0, out)
+
+    def divergence(self, hood, velocity, target, carries, rows):
+        """Minus the transpose of this gradient (the gradient's rows being the particles
+        ``rows``) applied to ``velocity`` at the ``target`` particles:
+        D/n0 sum_j (u_j - u_i) . r_ij / |r_ij|^2 w over the carrying neighbours, with M_ij r_ij
+        for r_ij where renormalised (the MPS divergence form, weighed like the gradient)."""
+        out = np.empty(hood.position.shape[0])
+        packed = self.renormalisation(hood, rows, carries)
+        if packed is None:
+            term, field = divergence_term, velocity
+        else:
+            term, field = renormalised_divergence_term, np.column_stack([velocity, packed])
+        return specialise(scalar_pair_sum, self.pair_weight(hood.kernel), term=term)(
             hood.position, field, hood.neighbors.indptr, hood.neighbors.indices, target,
             carries, hood.re, hood.dimensions / hood.n0, out)

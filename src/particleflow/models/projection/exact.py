@@ -27,9 +27,6 @@ from ...core.errors import CaseError
 from ...core.interfaces import Projection
 from ...core.params import Param
 from ...core.sparse import weighted_sum
-from ...core.specialise import specialise
-from ...core.templates import scalar_pair_sum
-from ..divergence.mps import divergence_term
 from .laplacian import LaplacianProjection
 
 
@@ -154,10 +151,12 @@ class ExactProjection(Projection):
     @staticmethod
     def _pair_weight(sim):
         pair_weight = getattr(sim.gradient, "pair_weight", None)
-        if pair_weight is None or not hasattr(sim.gradient, "matrix_rows"):
+        if pair_weight is None or not all(hasattr(sim.gradient, method)
+                                          for method in ("matrix_rows", "divergence")):
             raise CaseError("components.projection.type",
                             f"'exact' needs a gradient of eq. 4's pair form (one with a pair "
-                            f"weight and matrix rows), not {sim.gradient.name!r}")
+                            f"weight, matrix rows and the divergence of its transpose), not "
+                            f"{sim.gradient.name!r}")
         return pair_weight(sim.kernel)
 
     def _gradient_rows(self, sim):
@@ -192,9 +191,6 @@ class ExactProjection(Projection):
         return matrix, anchored
 
     def divergence(self, sim, velocity, target):
-        hood = sim.neighbourhood("gradient")
-        out = np.empty(sim.state.count)
-        # the MPS divergence term, weighed by the gradient's pair weight, over carriers only
-        return specialise(scalar_pair_sum, self._pair_weight(sim), term=divergence_term)(
-            hood.position, velocity, hood.neighbors.indptr, hood.neighbors.indices, target,
-            sim.carries, hood.re, hood.dimensions / hood.n0, out)
+        self._pair_weight(sim)
+        return sim.gradient.divergence(sim.neighbourhood("gradient"), velocity, target,
+                                       sim.carries, sim.fluid)
