@@ -81,9 +81,9 @@ class MomentumConservingGradient(Gradient):
     params = {"correction": Param("none", "renormalise each pair with the particles' inverse "
                                   "moment matrices (symmetric) or not (none, eq. 4 as written)",
                                   kind=str, choices=("none", "symmetric")),
-              "relaxation_time": Param(0.05, "time in which a particle's renormalisation "
-                                       "follows its neighbourhood (0: at once, which makes "
-                                       "still water unstable)", low=0.0, unit="s"),
+              "relaxation_time": Param(0.5, "time in which a particle's renormalisation "
+                                       "follows its neighbourhood (0: at once, and 0.05 s, "
+                                       "made still water unstable)", low=0.0, unit="s"),
               "smoothing": Param(0, "passes of a neighbourhood mean over the correction "
                                  "before it is relaxed (each reaches one gradient radius "
                                  "further)", kind=int, low=0)}
