@@ -70,7 +70,8 @@ def _accepts_or_refuses_clearly(load, keys=()) -> None:
         head = re.split(r"[.\[]", error.path, maxsplit=1)[0]
         given = [str(k) for k in keys if str(k)]
         assert (error.path == "" or head in TOP_LEVEL
-                or any(error.path.startswith(k) or head == k.split(".")[0] for k in given)), \
+                or any(error.path.startswith(k) or head == re.split(r"[.\[]", k, maxsplit=1)[0]
+                       for k in given)), \
             error.path
         return
     assert isinstance(case, Case)
