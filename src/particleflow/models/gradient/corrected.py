@@ -35,6 +35,19 @@ def inverse_square_weight(field, i, j, r2, weight):
     return weight / r2
 
 
+def moment_matrices(hood, weight, target, carries, scale) -> np.ndarray:
+    """scale sum_j w_ij r_ij r_ij^T / |r_ij|^2 over the carrying neighbours of each target
+    particle (zero elsewhere), as an (N, D, D) array."""
+    position, neighbors = hood.position, hood.neighbors
+    n, dim = position.shape
+    moments = np.empty((n, dim * dim))
+    specialise(vector_pair_sum, weight, coefficient=inverse_square_weight,
+               component=difference_dyad)(
+        position, position, neighbors.indptr, neighbors.indices, target, carries, hood.re,
+        scale, moments)
+    return moments.reshape(n, dim, dim)
+
+
 class CorrectedGradient(Gradient):
     """<grad P>_i = C_i (1/n0) sum_j dP_ij r_ij / |r_ij|^2 w,
     C_i = [(1/n0) sum_j w r_ij r_ij^T / |r_ij|^2]^-1 over the carrying neighbours (Khayyer &
@@ -60,14 +73,8 @@ class CorrectedGradient(Gradient):
 
     def correction(self, hood, target, carries):
         """C_i as an (N, D, D) array (D I where not corrected or not a target)."""
-        position, neighbors = hood.position, hood.neighbors
-        n, dim = position.shape
-        moments = np.empty((n, dim * dim))
-        specialise(vector_pair_sum, hood.kernel.weight, coefficient=inverse_square_weight,
-                   component=difference_dyad)(
-            position, position, neighbors.indptr, neighbors.indices, target, carries, hood.re,
-            1.0 / hood.n0, moments)
-        moments = moments.reshape(n, dim, dim)
+        n, dim = hood.position.shape
+        moments = moment_matrices(hood, hood.kernel.weight, target, carries, 1.0 / hood.n0)
         determinant = np.linalg.det(moments)
         good = target & (determinant > self.minimum_determinant * dim ** -dim)
         matrices = np.broadcast_to(dim * np.eye(dim), (n, dim, dim)).copy()

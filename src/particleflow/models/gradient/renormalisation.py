@@ -33,8 +33,9 @@ import numba as nb
 import numpy as np
 
 from ...core.specialise import specialise
-from ...core.templates import difference_dyad, scalar_pair_sum, vector_pair_sum, weight_term
-from .corrected import inverse_square_weight
+from ...core.templates import (field_difference, scalar_pair_sum, the_weight, vector_pair_sum,
+                               weight_term)
+from .corrected import moment_matrices
 
 #: the pair-weight sum (over its lattice value) above which a particle is fully corrected, and
 #: the width of the fade below it
@@ -84,18 +85,6 @@ def renormalised_divergence_term(position, field, i, j, r2, weight):
     return dot / r2 * weight
 
 
-@nb.njit(cache=True, inline="always")
-def neighbour_value(position, field, i, j, c):
-    """field[j, c]: a neighbour's value, for a weighted mean."""
-    return field[j, c]
-
-
-@nb.njit(cache=True, inline="always")
-def weight_coefficient(field, i, j, r2, weight):
-    """The pair weight itself."""
-    return weight
-
-
 def smoothed(hood, weight, packed, corrected, passes: int) -> np.ndarray:
     """``packed`` averaged ``passes`` times over each corrected particle and its corrected
     neighbours, weighed by the gradient's pair weight (the particle itself by the weight's
@@ -103,18 +92,19 @@ def smoothed(hood, weight, packed, corrected, passes: int) -> np.ndarray:
     form's stiffness, is left alone; what stays is its smooth part, the bias."""
     position, neighbors = hood.position, hood.neighbors
     n = position.shape[0]
-    loop = specialise(vector_pair_sum, weight, coefficient=weight_coefficient,
-                      component=neighbour_value)
-    ones = np.ones((n, 1))
-    total = np.empty((n, 1))
-    loop(position, ones, neighbors.indptr, neighbors.indices, corrected, corrected, hood.re,
-         1.0, total)
-    own = weight(0.0, hood.re)
+    total = np.empty(n)
+    specialise(scalar_pair_sum, weight, term=weight_term)(
+        position, position, neighbors.indptr, neighbors.indices, corrected, corrected, hood.re,
+        1.0, total)
+    # the weighted mean as the value plus the weighted mean of the differences to it
+    share = (1.0 / (weight(0.0, hood.re) + total))[:, None]
+    differences = specialise(vector_pair_sum, weight, coefficient=the_weight,
+                             component=field_difference)
     for _ in range(passes):
-        sums = np.empty_like(packed)
-        loop(position, packed, neighbors.indptr, neighbors.indices, corrected, corrected,
-             hood.re, 1.0, sums)
-        packed = np.where(corrected[:, None], (own * packed + sums) / (own + total), 0.0)
+        change = np.empty_like(packed)
+        differences(position, packed, neighbors.indptr, neighbors.indices, corrected,
+                    corrected, hood.re, 1.0, change)
+        packed = np.where(corrected[:, None], packed + share * change, 0.0)
     return packed
 
 
@@ -123,16 +113,11 @@ def renormalisation(hood, weight, corrected, carries) -> np.ndarray:
     elsewhere), from their carrying neighbours with the gradient's pair ``weight``."""
     position, neighbors = hood.position, hood.neighbors
     n, dim = position.shape
-    moments = np.empty((n, dim * dim))
-    specialise(vector_pair_sum, weight, coefficient=inverse_square_weight,
-               component=difference_dyad)(
-        position, position, neighbors.indptr, neighbors.indices, corrected, carries, hood.re,
-        dim / hood.n0, moments)
+    moments = moment_matrices(hood, weight, corrected, carries, dim / hood.n0)
     fullness = np.empty(n)
     specialise(scalar_pair_sum, weight, term=weight_term)(
         position, position, neighbors.indptr, neighbors.indices, corrected, carries, hood.re,
         1.0 / hood.n0, fullness)
-    moments = moments.reshape(n, dim, dim)
     blend = np.clip((fullness - (FULL_NEIGHBOURHOOD - FADE)) / FADE, 0.0, 1.0)
     blend[~corrected] = 0.0
     blend[np.linalg.det(moments) < MINIMUM_DETERMINANT] = 0.0
