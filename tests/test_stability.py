@@ -40,3 +40,37 @@ def test_the_wendland_pair_weight_is_minus_r_dW_dr_beyond_its_peak_and_flat_insi
     assert np.allclose(w[q < 0.4], w[np.argmin(np.abs(q - 0.4))])
     assert np.all(w[q >= 1.0] == 0.0)
     assert np.all(np.diff(w) <= 1e-12)  # so the pair force w/r grows as a pair closes in
+
+
+def test_the_quintic_pair_weight_keeps_the_compressed_lattice_stable_in_every_mode():
+    from particleflow.analysis.lattice_stiffness import lattice_weight_sum, shear_moduli
+    from particleflow.models.gradient.quintic_pair import pair_weight_on_arrays as quintic
+    for re in (2.6, 2.7, 2.8):
+        worst, _ = softest_mode(quintic, re, samples=21)
+        assert worst > -1e-9 * lattice_weight_sum(quintic, re)
+    # at 2.8 l0 both long-wave shear stiffnesses are small and positive (a near-fluid lattice),
+    # where Wendland C2 at its default 2.1 l0 shears out along the diagonal
+    axis, diagonal = shear_moduli(quintic, 2.8)
+    assert 0.0 < axis < 0.002 and 0.0 < diagonal < 0.002
+    assert shear_moduli(pair_weight_on_arrays, 2.1)[1] < -0.005
+    # and outside its window it is not stable: the choice of radius matters
+    assert softest_mode(quintic, 2.3, samples=21)[0] < 0.0
+
+
+def test_the_quintic_pair_weight_is_minus_r_dW_dr_beyond_its_peak_and_flat_inside():
+    from particleflow.models.gradient.quintic_pair import PEAK
+    from particleflow.models.gradient.quintic_pair import pair_weight_on_arrays as quintic
+    q = np.linspace(0.0, 1.2, 241)
+    w = quintic(q, 1.0)
+
+    def spline(x):
+        s = 3 * x
+        return sum(c * np.maximum(a - s, 0.0) ** 5 for a, c in ((3, 1), (2, -6), (1, 15)))
+
+    outer = (q >= PEAK) & (q < 1.0)
+    h = 1e-6
+    slope = (spline(q[outer] + h) - spline(q[outer] - h)) / (2 * h)
+    assert np.allclose(w[outer], -q[outer] * slope, rtol=1e-6, atol=1e-6)
+    assert np.allclose(w[q < PEAK], quintic(PEAK, 1.0))
+    assert np.all(w[q >= 1.0] == 0.0)
+    assert np.all(np.diff(w) <= 1e-9)

@@ -17,12 +17,8 @@ from __future__ import annotations
 import numpy as np
 
 
-def softest_mode(weight, re: float, samples: int = 41) -> tuple[float, tuple[float, float]]:
-    """The most negative eigenvalue of K over the Brillouin zone, and the k l0 where it is.
-
-    ``weight(r, re)`` takes an array of distances in lattice spacings; ``re`` is in spacings.
-    Only the sign and the relative size of the value matter (unit pressure and prefactor).
-    """
+def _lattice_pairs(weight, re: float):
+    """The square lattice's neighbours within ``re`` and each one's 2x2 stiffness block."""
     reach = int(np.ceil(re))
     points = np.array([(i, j) for i in range(-reach, reach + 1) for j in range(-reach, reach + 1)
                        if 0 < np.hypot(i, j) < re], dtype=float)
@@ -36,6 +32,38 @@ def softest_mode(weight, re: float, samples: int = 41) -> tuple[float, tuple[flo
     slope = (g(r + h) - g(r - h)) / (2 * h)
     along = np.einsum("mi,mj->mij", e, e)
     pair = (-slope)[:, None, None] * along - (g(r) / r)[:, None, None] * (np.eye(2) - along)
+    return points, pair, float(np.asarray(weight(r, re), dtype=float).sum())
+
+
+def lattice_weight_sum(weight, re: float) -> float:
+    """n0: the weight summed over the lattice's neighbours within re."""
+    return _lattice_pairs(weight, re)[2]
+
+
+def stiffness(weight, re: float, k) -> np.ndarray:
+    """K(k) over the lattice's weight sum n0 (so that kernels and radii compare)."""
+    points, pair, n0 = _lattice_pairs(weight, re)
+    return np.tensordot(1.0 - np.cos(points @ np.asarray(k, dtype=float)), pair, axes=1) / n0
+
+
+def shear_moduli(weight, re: float, k: float = 0.01) -> tuple[float, float]:
+    """The lattice's two long-wave shear stiffnesses over n0: K/k^2 for a wave along an axis
+    displacing across it, and for a wave along a diagonal displacing across it. A fluid has
+    none; negative means the lattice shears out under pressure, positive adds an elastic
+    restoring force proportional to the pressure."""
+    axis = stiffness(weight, re, (k, 0.0))[1, 1] / k**2
+    across = np.array([1.0, -1.0]) / np.sqrt(2.0)
+    diagonal = across @ stiffness(weight, re, (k / np.sqrt(2.0), k / np.sqrt(2.0))) @ across
+    return float(axis), float(diagonal / k**2)
+
+
+def softest_mode(weight, re: float, samples: int = 41) -> tuple[float, tuple[float, float]]:
+    """The most negative eigenvalue of K over the Brillouin zone, and the k l0 where it is.
+
+    ``weight(r, re)`` takes an array of distances in lattice spacings; ``re`` is in spacings.
+    Only the sign and the relative size of the value matter (unit pressure and prefactor).
+    """
+    points, pair, _ = _lattice_pairs(weight, re)
     worst, where = np.inf, (0.0, 0.0)
     for kx in np.linspace(0.0, np.pi, samples):
         for ky in np.linspace(0.0, np.pi, samples):

@@ -14,6 +14,7 @@ from .gradient.cmps import CMPSGradient
 from .gradient.corrected import CorrectedGradient
 from .gradient.koshizuka import KoshizukaGradient
 from .gradient.momentum_conserving import MomentumConservingGradient
+from .gradient.quintic_pair import QuinticPairGradient
 from .gradient.wendland_pair import WendlandPairGradient
 from .kernel.koshizuka import KoshizukaKernel
 from .kernel.nonsingular import NonsingularKernel
@@ -40,7 +41,7 @@ from .surface_pressure.zero import ZeroSurfacePressure
 BUILTINS = (
     NonsingularKernel, KoshizukaKernel,
     MomentumConservingGradient, KoshizukaGradient, WendlandPairGradient, CMPSGradient,
-    CorrectedGradient,
+    CorrectedGradient, QuinticPairGradient,
     KoshizukaLaplacian, HigherOrderLaplacian,
     MPSDivergence,
     MixedSource, NumberDensitySource, DivergenceSource, HigherOrderSource,

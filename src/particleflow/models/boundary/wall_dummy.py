@@ -36,6 +36,9 @@ class WallDummyBoundary(Boundary):
         "dry_ratio": Param(0.97, "below this times n0 a wall particle is at the waterline "
                                  "('waterline') or dry ('number-density')",
                            low=0.0, high=1.0),
+        "pressure_layers": Param(1, "wall layers whose pressure the PPE solves for and the "
+                                    "gradient uses (the rest are dummies)", kind=int, low=1,
+                                 high=4),
     }
 
     @staticmethod
@@ -66,4 +69,6 @@ class WallDummyBoundary(Boundary):
         for_fluid = math.ceil(largest - 1e-9) - 2
         # a wall particle needs its own number-density neighbourhood filled behind it
         for_wall = math.ceil(radii["number_density"] / spacing - 1e-9) - 1
-        return 1, max(for_fluid, for_wall, 1)
+        # a subclass without the parameter (the extrapolated wall) keeps one layer
+        carrying = getattr(self, "pressure_layers", 1)
+        return carrying, max(for_fluid - carrying + 1, for_wall, 1)

@@ -1,0 +1,64 @@
+"""The wall-dummy boundary's pressure-carrying layers: as many as a case asks for, the dummies
+behind them still filling every radius, and the gradient sees them (docs/case-files.md).
+
+A gradient radius beyond 2 l0 (the `quintic-pair` gradient wants 2.8 l0) reaches the second
+layer behind a wall from the fluid next to it; with one carrying layer that fluid's gradient is
+one-sided there, and the column next to the wall slid along it in still water (0.05 m/s within
+0.3 s at 8 mm) where with two layers it stays at rest (docs/theory.md)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from particleflow.core.state import DUMMY, FLUID, WALL
+from particleflow.io.case_file import build_simulation, load_case
+
+from cases import EXAMPLES
+
+TANK_20MM = ["case.spacing=0.02", "geometry.tank.height=0.5", "geometry.tank.fill_depth=0.24",
+             "time.dt=1e-3", "time.end=0.01", "motion.amplitude=0", "output.progress_every=0"]
+
+
+def _rows_left_of_the_tank(extra):
+    sim = build_simulation(load_case(EXAMPLES / "sloshing_coarse.toml", TANK_20MM + extra))
+    state = sim.state
+    # the particles beside the tank's left wall at mid-depth, from the fluid outwards
+    band = np.abs(state.position[:, 1] - 0.11) < 1e-9
+    order = np.argsort(-state.position[band, 0])
+    kinds = state.kind[band][order]
+    x = state.position[band, 0][order]
+    left = x < 0.0
+    return kinds[left], sim.carries[band][order][left], sim
+
+
+def test_one_pressure_layer_by_default_and_two_when_asked():
+    kinds, carries, _ = _rows_left_of_the_tank([])
+    assert kinds[0] == WALL and (kinds[1:] == DUMMY).all()
+    assert carries[0] and not carries[1:].any()
+    kinds2, carries2, _ = _rows_left_of_the_tank(["components.boundary.pressure_layers=2"])
+    assert (kinds2[:2] == WALL).all() and (kinds2[2:] == DUMMY).all()
+    assert carries2[:2].all() and not carries2[2:].any()
+    # the dummies behind still fill the largest radius from the fluid next to the wall
+    assert kinds2.size >= kinds.size
+
+
+def _carried_weight_next_to_the_wall(extra):
+    """The gradient's pair-weight sum over carrying neighbours, over n0, for the fluid particle
+    next to the left wall at mid-depth."""
+    _, _, sim = _rows_left_of_the_tank(extra)
+    state = sim.state
+    hood = sim.neighbourhood("gradient")
+    weight = sim.gradient.pair_weight(sim.kernel)
+    fluid = np.flatnonzero(sim.fluid)
+    i = fluid[np.argmin(np.hypot(state.position[fluid, 0], state.position[fluid, 1] - 0.11))]
+    r = np.hypot(*(state.position[sim.carries] - state.position[i]).T)
+    r = r[(r > 0.0) & (r < hood.re)]
+    return sum(weight(x, hood.re) for x in r) / hood.n0
+
+
+def test_two_layers_fill_the_quintic_pair_gradient_radius_next_to_the_wall():
+    quintic = ["components.gradient.type=quintic-pair", "influence_radius.gradient=2.8"]
+    # the tank is 0.5 l0 from the fluid's first column: carriers at 1 and 2 l0 are in reach
+    assert _carried_weight_next_to_the_wall(quintic) < 0.99
+    full = _carried_weight_next_to_the_wall(quintic + ["components.boundary.pressure_layers=2"])
+    assert abs(full - 1.0) < 1e-9
