@@ -62,3 +62,37 @@ def test_two_layers_fill_the_quintic_pair_gradient_radius_next_to_the_wall():
     assert _carried_weight_next_to_the_wall(quintic) < 0.99
     full = _carried_weight_next_to_the_wall(quintic + ["components.boundary.pressure_layers=2"])
     assert abs(full - 1.0) < 1e-9
+
+
+def _corner_kind(extra):
+    sim = build_simulation(load_case(EXAMPLES / "sloshing_coarse.toml", TANK_20MM + extra))
+    corner = np.flatnonzero(np.all(np.abs(sim.state.position + 0.03) < 1e-9, axis=1))
+    return int(sim.state.kind[corner[0]])
+
+
+def test_the_inner_layers_corners_carry_pressure_only_within_the_gradients_radius():
+    # the second layer's corner lies 2 sqrt(2) l0 from the nearest fluid lattice site: out of
+    # a 2.8 l0 radius (a dummy, so it cannot turn wet and dry), in a 2.9 l0 one
+    quintic = ["components.gradient.type=quintic-pair", "components.boundary.pressure_layers=2"]
+    assert _corner_kind(quintic) == DUMMY
+    assert _corner_kind(quintic + ["influence_radius.gradient=2.9"]) == WALL
+    assert _corner_kind([]) == DUMMY  # one layer: the corner of the first is its own
+
+
+def test_the_gradient_radius_follows_the_gradient_unless_the_case_gives_one():
+    def radius(extra):
+        return load_case(EXAMPLES / "sloshing_coarse.toml", TANK_20MM + extra
+                         ).values["influence_radius"]["gradient"]
+    assert radius([]) == 2.1
+    assert radius(["components.gradient.type=quintic-pair"]) == 2.8
+    assert radius(["components.gradient.type=quintic-pair", "influence_radius.gradient=2.6"]) == 2.6
+
+
+def test_automatic_pressure_layers_reach_the_gradient_radius():
+    for extra, layers in ((["components.gradient.type=quintic-pair"], 2),
+                          (["influence_radius.gradient=2.1"], 2),
+                          (["influence_radius.gradient=1.9"], 1)):
+        case = load_case(EXAMPLES / "sloshing_coarse.toml",
+                         TANK_20MM + extra + ["components.boundary.pressure_layers=0"])
+        radii = {use: ratio * 0.02 for use, ratio in case.values["influence_radius"].items()}
+        assert case.components["boundary"].layers(0.02, radii)[0] == layers

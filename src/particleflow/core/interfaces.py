@@ -73,6 +73,9 @@ class Gradient(Component):
     """
 
     family = "gradient"
+    #: the radius of influence the model is made for, in l0: a case's influence_radius.gradient
+    #: when it gives none
+    radius = 2.1
 
     @abstractmethod
     def apply(self, hood: Neighbourhood, field, target, carries) -> np.ndarray:

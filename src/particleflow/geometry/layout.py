@@ -8,8 +8,10 @@ from ..core.errors import CaseError
 from . import shapes
 
 
-def layout(table: dict, spacing: float, wall_layers: int, dummy_layers: int):
-    """Positions and kinds of every particle, fluid first, in the tank frame at t = 0."""
+def layout(table: dict, spacing: float, wall_layers: int, dummy_layers: int,
+           reach: float = np.inf):
+    """Positions and kinds of every particle, fluid first, in the tank frame at t = 0;
+    ``reach`` (in l0): how far from the fluid an inner wall layer carries pressure."""
     tank = table["tank"]
     blocks = list(table["blocks"])
     if tank["fill_depth"] > 0:
@@ -18,7 +20,7 @@ def layout(table: dict, spacing: float, wall_layers: int, dummy_layers: int):
              for k, b in enumerate(blocks)]
     fluid = np.concatenate(fluid) if fluid else np.empty((0, 2))
     solids = [shapes.tank(tank["width"], tank["height"], spacing, wall_layers, dummy_layers,
-                            roof=tank["roof"])]
+                            roof=tank["roof"], reach=reach)]
     if tank.get("baffles"):
         b = tank["baffles"]
         solids.append(shapes.baffles(tank["width"], spacing, b["height"], b["width"],

@@ -31,10 +31,16 @@ def cell_count(length: float, spacing: float, path: str) -> int:
 
 
 def tank(width: float, height: float, spacing: float, wall_layers: int, dummy_layers: int,
-         roof: bool = False, path: str = "geometry.tank") -> tuple[np.ndarray, np.ndarray]:
+         roof: bool = False, path: str = "geometry.tank",
+         reach: float = np.inf) -> tuple[np.ndarray, np.ndarray]:
     """Positions and kinds of the wall and dummy particles of a rectangular 2-D tank.
 
     The inner region is [0, width] x [0, height]; without a roof the side walls stop at ``height``.
+    Beyond the first, a wall layer's particle is a wall particle only where the nearest fluid
+    lattice site lies within ``reach`` spacings (the gradient's radius): the corners of the
+    inner layers lie farther out (2 sqrt(2) l0 for the second) and, as pressure unknowns
+    coupled to no fluid, turned wet and dry as the corner fluid moved by a hair, which shifted
+    the whole pressure field by 165 Pa a step (docs/theory.md).
     """
     nx = cell_count(width, spacing, f"{path}.width")
     ny = cell_count(height, spacing, f"{path}.height")
@@ -46,7 +52,9 @@ def tank(width: float, height: float, spacing: float, wall_layers: int, dummy_la
     outside = depth >= 1
     ii, jj, depth = ii[outside], jj[outside], depth[outside]
     position = np.column_stack([(ii + 0.5) * spacing, (jj + 0.5) * spacing])
-    kind = np.where(depth <= wall_layers, WALL, DUMMY).astype(np.int8)
+    nearest = np.hypot(ii - np.clip(ii, 0, nx - 1), jj - np.clip(jj, 0, ny - 1))
+    wall = (depth <= wall_layers) & ((depth == 1) | (nearest < reach))
+    kind = np.where(wall, WALL, DUMMY).astype(np.int8)
     return position, kind
 
 

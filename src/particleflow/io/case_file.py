@@ -49,8 +49,9 @@ SECTIONS: dict[str, dict[str, Param]] = {
     "influence_radius": {
         "number_density": Param(2.1, "re for number density and free surface, in l0",
                                 low=1.0, low_open=True, high=6.0),
-        "gradient": Param(2.1, "re for gradient and divergence, in l0", low=1.0, low_open=True,
-                          high=6.0),
+        "gradient": Param(2.1, "re for gradient and divergence, in l0 (when not given: the "
+                               "gradient model's own, 2.1 but 2.8 for quintic-pair)", low=1.0,
+                          low_open=True, high=6.0),
         "laplacian": Param(3.1, "re for the Laplacian (viscosity, PPE), in l0", low=1.0,
                            low_open=True, high=6.0),
     },
@@ -144,6 +145,8 @@ def validate(raw: dict, registry: Registry | None = None) -> Case:
                                     f"(time.dt = {values['time']['dt']!r} s)")
     values["geometry"] = check_geometry(raw.get("geometry"), values["case"]["spacing"])
     components = _components(raw, registry, values["scheme"]["preset"])
+    if "gradient" not in raw.get("influence_radius", {}):
+        values["influence_radius"]["gradient"] = float(components["gradient"].radius)
     components["motion"].check_end_time(values["time"]["end"])
     _check_motion(components["motion"], values)
     values["motion"] = components["motion"].describe()

@@ -90,7 +90,7 @@ PAPER = {
     "source": {"type": "mixed", "near_surface": "correct"},
     "free_surface": "vector-f",
     "surface_pressure": "zero",
-    "boundary": {"type": "wall-dummy", "dry_test": "number-density"},
+    "boundary": {"type": "wall-dummy", "dry_test": "number-density", "pressure_layers": 1},
     "collision": "koshizuka",
     "linear_solver": "amg-cg",
     "motion": "fixed",

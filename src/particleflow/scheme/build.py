@@ -38,7 +38,8 @@ def build_simulation(case, registry: Registry | None = None):
     components = fresh_components(case, registry)
     wall_layers, dummy_layers = components["boundary"].layers(spacing, radii)
     check_memory(v, wall_layers + dummy_layers)
-    position, kind = layout(v["geometry"], spacing, wall_layers, dummy_layers)
+    position, kind = layout(v["geometry"], spacing, wall_layers, dummy_layers,
+                            reach=v["influence_radius"]["gradient"])
     state = ParticleState(position, np.zeros_like(position), kind)
     settings = Settings(
         spacing=spacing, density=v["fluid"]["density"], viscosity=v["fluid"]["viscosity"],

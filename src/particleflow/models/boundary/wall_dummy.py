@@ -37,8 +37,9 @@ class WallDummyBoundary(Boundary):
                                  "('waterline') or dry ('number-density')",
                            low=0.0, high=1.0),
         "pressure_layers": Param(1, "wall layers whose pressure the PPE solves for and the "
-                                    "gradient uses (the rest are dummies)", kind=int, low=1,
-                                 high=4),
+                                    "gradient uses, the rest being dummies; 0: as many as the "
+                                    "gradient's radius reaches from the fluid next to the wall",
+                                 kind=int, low=0, high=4),
     }
 
     @staticmethod
@@ -63,12 +64,21 @@ class WallDummyBoundary(Boundary):
     def carries_pressure(self, kind):
         return kind != DUMMY
 
+    def pressure_layer_count(self, spacing, radii) -> int:
+        """The pressure-carrying layers: ``pressure_layers``, or with 0 those at k l0 < re of
+        the gradient from the fluid's first column (which lies l0 from the first layer), so its
+        gradient is not cut by the wall (at 2.8 l0 one layer left 2.4 % of the pair-weight sum
+        out, and the column slid along the wall in still water; docs/theory.md)."""
+        chosen = getattr(self, "pressure_layers", 1)  # the extrapolated wall keeps one
+        if chosen:
+            return chosen
+        return max(1, math.ceil(radii["gradient"] / spacing - 1e-9) - 1)
+
     def layers(self, spacing, radii):
         # a fluid particle one spacing from the wall sees layers at 1..k spacings with k < re_max
         largest = max(radii.values()) / spacing
-        for_fluid = math.ceil(largest - 1e-9) - 2
+        for_fluid = math.ceil(largest - 1e-9) - 1
         # a wall particle needs its own number-density neighbourhood filled behind it
         for_wall = math.ceil(radii["number_density"] / spacing - 1e-9) - 1
-        # a subclass without the parameter (the extrapolated wall) keeps one layer
-        carrying = getattr(self, "pressure_layers", 1)
-        return carrying, max(for_fluid - carrying + 1, for_wall, 1)
+        carrying = self.pressure_layer_count(spacing, radii)
+        return carrying, max(for_fluid - carrying, for_wall, 1)

@@ -12,7 +12,7 @@ kernels scanned (Wendland C2/C4/C6, cubic, quintic, Gaussian; re from 2.0 to 3.6
 ``python tools/pressure_pair_stiffness.py --scan``) only C2 at 2.0 l0 and the quintic at
 2.6-2.8 l0 have no negative mode; the quintic at 2.8 l0 has the smallest and most nearly
 isotropic shear moduli (0.0009 / 0.0008 n0 on the axes / diagonals, against 0.0096 / 0.0175
-for C2 at 2.0 l0). So this gradient wants ``[influence_radius] gradient = 2.8``.
+for C2 at 2.0 l0). So its radius is 2.8 l0 unless a case sets ``[influence_radius] gradient``.
 
 W(s) = (3 - s)^5 - 6 (2 - s)^5 + 15 (1 - s)^5 (each bracket taken where positive),
 s = 3 r/re; w = -r dW/dr = s [5 (3 - s)^4 - 30 (2 - s)^4 + 75 (1 - s)^4]. As for
@@ -56,6 +56,7 @@ class QuinticPairGradient(MomentumConservingGradient):
     module: a lattice under pressure stable in every mode at re = 2.6-2.8 l0."""
 
     name = "quintic-pair"
+    radius = 2.8
     reference = ("paper eq. 4 with the weight of the quintic spline SPH kernel (Morris, Fox & "
                  "Zhu, J. Comput. Phys. 136 (1997) 214); lattice stability: docs/theory.md")
 
