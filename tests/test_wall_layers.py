@@ -38,8 +38,9 @@ def test_one_pressure_layer_by_default_and_two_when_asked():
     kinds2, carries2, _ = _rows_left_of_the_tank(["components.boundary.pressure_layers=2"])
     assert (kinds2[:2] == WALL).all() and (kinds2[2:] == DUMMY).all()
     assert carries2[:2].all() and not carries2[2:].any()
-    # the dummies behind still fill the largest radius from the fluid next to the wall
-    assert kinds2.size >= kinds.size
+    # behind the last carrying layer the dummies still fill a wall particle's number-density
+    # radius (2.1 l0: two layers), whatever the count of carrying layers
+    assert kinds.size == 3 and kinds2.size == 4
 
 
 def _carried_weight_next_to_the_wall(extra):

@@ -35,7 +35,7 @@ SHAPES = {
     "wendland C2": _support(lambda q: 20 * q**2 * (1 - q)**3),
     "wendland C4": _support(lambda q: 56 * q**2 * (1 + 5 * q) * (1 - q)**5),
     "wendland C6": _support(lambda q: 22 * q**2 * (16 * q**2 + 7 * q + 1) * (1 - q)**7),
-    "cubic spline": _support(lambda q: np.where(2 * q < 1, 2 * q * (6 * q - 4.5 * q**2 * 2),
+    "cubic spline": _support(lambda q: np.where(2 * q < 1, 12 * q**2 - 18 * q**3,
                                                 1.5 * q * (2 - 2 * q)**2)),
     "quintic spline": _support(lambda q: 3 * q * (5 * np.maximum(3 - 3 * q, 0)**4
                                                   - 30 * np.maximum(2 - 3 * q, 0)**4

@@ -4,6 +4,7 @@ import numba as nb
 import numpy as np
 
 from ...core.interfaces import Gradient
+from ...core.lattice import reference_number_density
 from ...core.loops import squared_distance
 from ...core.params import Param
 from ...core.specialise import specialise
@@ -170,3 +171,28 @@ class MomentumConservingGradient(Gradient):
         return specialise(scalar_pair_sum, self.pair_weight(hood.kernel), term=term)(
             hood.position, field, hood.neighbors.indptr, hood.neighbors.indices, target,
             carries, hood.re, hood.dimensions / hood.n0, out)
+
+
+def weight_on_arrays(weight):
+    """A compiled pair weight w(r, re) as a function of arrays of distances, for lattice sums
+    (n0, the lattice's stiffness)."""
+    def on_arrays(r, re):
+        return np.vectorize(weight, otypes=[np.float64])(np.asarray(r, dtype=np.float64),
+                                                         float(re))
+    return on_arrays
+
+
+class OwnWeightGradient(MomentumConservingGradient):
+    """Eq. 4's pair form with a pair weight of its own (``own_weight``, a compiled w(r, re))
+    instead of the kernel's. n0 is taken with the same weight, so the operator stays exact for
+    linear fields on the regular lattice; the number density, the free-surface test and the
+    Laplacian keep the simulation's kernel."""
+
+    own_weight = None  # a subclass's staticmethod(w)
+
+    def reference_density(self, kernel, dimensions, spacing, re):
+        return reference_number_density(weight_on_arrays(self.own_weight), dimensions, spacing,
+                                        re)
+
+    def pair_weight(self, kernel):
+        return self.own_weight

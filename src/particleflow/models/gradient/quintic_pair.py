@@ -24,8 +24,7 @@ sum.
 import numba as nb
 import numpy as np
 
-from ...core.lattice import reference_number_density
-from .momentum_conserving import MomentumConservingGradient
+from .momentum_conserving import OwnWeightGradient, weight_on_arrays
 
 #: q = r/re of the weight's peak, below which it is held
 PEAK = 0.3503062791911462
@@ -45,13 +44,11 @@ def quintic_pair_weight(r, re):
     return s * value
 
 
-def pair_weight_on_arrays(r, re):
-    """The weight on arrays of distances, for lattice sums (n0, stiffness)."""
-    r = np.asarray(r, dtype=np.float64)
-    return np.vectorize(quintic_pair_weight, otypes=[np.float64])(r, float(re))
+#: the weight on arrays of distances, for lattice sums (n0, stiffness)
+pair_weight_on_arrays = weight_on_arrays(quintic_pair_weight)
 
 
-class QuinticPairGradient(MomentumConservingGradient):
+class QuinticPairGradient(OwnWeightGradient):
     """Eq. 4 with the weight -r W'(r) of the quintic spline (SPH's pressure force); see the
     module: a lattice under pressure stable in every mode at re = 2.6-2.8 l0."""
 
@@ -59,9 +56,4 @@ class QuinticPairGradient(MomentumConservingGradient):
     radius = 2.8
     reference = ("paper eq. 4 with the weight of the quintic spline SPH kernel (Morris, Fox & "
                  "Zhu, J. Comput. Phys. 136 (1997) 214); lattice stability: docs/theory.md")
-
-    def reference_density(self, kernel, dimensions, spacing, re):
-        return reference_number_density(pair_weight_on_arrays, dimensions, spacing, re)
-
-    def pair_weight(self, kernel):
-        return quintic_pair_weight
+    own_weight = staticmethod(quintic_pair_weight)

@@ -14,14 +14,13 @@ which at re = 2.1 l0 lies below the lattice spacing and leaves the lattice stiff
 
 Only the gradient changes: the number density, the free-surface test, the divergence and the
 Laplacian keep the simulation's kernel. The operator stays exact for linear fields on a regular
-lattice because n0 is taken with the same weight (:meth:`reference_density`).
+lattice because n0 is taken with the same weight (``OwnWeightGradient``).
 """
 
 import numba as nb
 import numpy as np
 
-from ...core.lattice import reference_number_density
-from .momentum_conserving import MomentumConservingGradient
+from .momentum_conserving import OwnWeightGradient, weight_on_arrays
 
 
 @nb.njit(cache=True, inline="always")
@@ -34,21 +33,14 @@ def wendland_pair_weight(r, re):
     return 20.0 * q * q * (1.0 - q) ** 3
 
 
-def pair_weight_on_arrays(r, re):
-    """The weight on arrays of distances, for lattice sums (n0, stiffness)."""
-    r = np.asarray(r, dtype=np.float64)
-    return np.vectorize(wendland_pair_weight, otypes=[np.float64])(r, float(re))
+#: the weight on arrays of distances, for lattice sums (n0, stiffness)
+pair_weight_on_arrays = weight_on_arrays(wendland_pair_weight)
 
 
-class WendlandPairGradient(MomentumConservingGradient):
+class WendlandPairGradient(OwnWeightGradient):
     """Eq. 4 with the weight -r W'(r) of Wendland C2 (SPH's pressure force); see the module."""
 
     name = "wendland-pair"
     reference = ("paper eq. 4 with the weight of Wendland C2 SPH (Wendland 1995; stability: "
                  "Dehnen & Aly, MNRAS 425 (2012) 1068); docs/validation.md")
-
-    def reference_density(self, kernel, dimensions, spacing, re):
-        return reference_number_density(pair_weight_on_arrays, dimensions, spacing, re)
-
-    def pair_weight(self, kernel):
-        return wendland_pair_weight
+    own_weight = staticmethod(wendland_pair_weight)
