@@ -30,6 +30,10 @@ class ParticleState:
     #: a renormalising gradient's per-particle correction, relaxed from step to step
     #: (models/gradient/renormalisation.py); zero: no correction
     renormalisation: np.ndarray = field(default=None)
+    #: the side of a plate a solid particle belongs to (+1 top, -1 bottom, 0 none) and its
+    #: height above the plate's mid-plane (m, tank frame); core/faces.py
+    face: np.ndarray = field(default=None)
+    face_offset: np.ndarray = field(default=None)
     time: float = 0.0
     step: int = 0
 
@@ -50,6 +54,10 @@ class ParticleState:
             self.reference_position = self.position.copy()
         if self.renormalisation is None:
             self.renormalisation = np.zeros((n, dim * dim + 1))
+        self.face = (np.zeros(n, dtype=np.int8) if self.face is None
+                     else np.ascontiguousarray(self.face, dtype=np.int8))
+        self.face_offset = (np.zeros(n) if self.face_offset is None
+                            else np.ascontiguousarray(self.face_offset, dtype=np.float64))
 
     @property
     def count(self) -> int:
@@ -76,4 +84,4 @@ class ParticleState:
 
 #: the per-particle arrays of a state (what :meth:`ParticleState.keep` slices)
 PER_PARTICLE = ("position", "velocity", "kind", "pressure", "number_density", "surface",
-                "reference_position", "renormalisation")
+                "reference_position", "renormalisation", "face", "face_offset")

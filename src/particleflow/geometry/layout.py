@@ -10,8 +10,9 @@ from . import shapes
 
 def layout(table: dict, spacing: float, wall_layers: int, dummy_layers: int,
            reach: float = np.inf):
-    """Positions and kinds of every particle, fluid first, in the tank frame at t = 0;
-    ``reach`` (in l0): how far from the fluid an inner wall layer carries pressure."""
+    """Positions, kinds, faces and face offsets (geometry.shapes.baffles) of every particle,
+    fluid first, in the tank frame at t = 0; ``reach`` (in l0): how far from the fluid an inner
+    wall layer carries pressure."""
     tank = table["tank"]
     blocks = list(table["blocks"])
     if tank["fill_depth"] > 0:

@@ -71,10 +71,18 @@ def fluid_block(origin, size, spacing: float, path: str) -> np.ndarray:
     return np.column_stack([g.ravel() for g in grid])
 
 
-def assemble(parts: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
-    positions = np.concatenate([p for p, _ in parts])
-    kinds = np.concatenate([k for _, k in parts]).astype(np.int8)
-    return positions, kinds
+def assemble(parts: list[tuple]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Positions, kinds, faces and face offsets of the parts together; a part of
+    (positions, kinds) belongs to no face."""
+    def faces(part):
+        count = len(part[0])
+        return part[2:] if len(part) == 4 else (np.zeros(count, np.int8), np.zeros(count))
+
+    positions = np.concatenate([part[0] for part in parts])
+    kinds = np.concatenate([part[1] for part in parts]).astype(np.int8)
+    face = np.concatenate([faces(part)[0] for part in parts]).astype(np.int8)
+    offset = np.concatenate([faces(part)[1] for part in parts]).astype(np.float64)
+    return positions, kinds, face, offset
 
 
 def fluid_kinds(count: int) -> np.ndarray:
@@ -91,12 +99,22 @@ def baffle_rows(centre_height: float, layers: int, spacing: float) -> int:
 
 
 def baffles(width: float, spacing: float, centre_height: float, reach: float, layers: int,
-            wall_layers: int) -> tuple[np.ndarray, np.ndarray]:
-    """Two symmetric horizontal plates, one on each side wall, as wall and dummy particles.
+            wall_layers: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Two symmetric horizontal plates, one on each side wall: positions, kinds, faces and
+    face offsets of their wall and dummy particles.
 
     Each plate spans x in [0, reach] (left) and [width - reach, width] (right) and ``layers``
     lattice rows around ``centre_height``. The rows and the tip column within ``wall_layers`` of
     a face the fluid touches are wall particles (they carry pressure), the core is dummy.
+
+    Away from the tip a particle belongs to the face it lies within ``wall_layers`` of: face
+    +1 (top) or -1 (bottom) (+2 / -2 for a twin, below), and ``offset`` is its height above the plate's mid-plane. The
+    simulation hides a faced particle from the fluid on the plate's other side and from the
+    other face's particles (core/faces.py), so a plate passes no pressure through it. A row
+    within ``wall_layers`` of both faces (the core of a three-row plate when the gradient
+    needs two carrying layers) is laid out twice, once per face at the same place, so the
+    fluid on each side sees a full neighbourhood of its own face's pressures. The tip columns
+    belong to no face: the pressure is one around the tip.
     """
     nx = cell_count(width, spacing, "geometry.tank.width")
     columns = int(round(reach / spacing))
@@ -104,13 +122,25 @@ def baffles(width: float, spacing: float, centre_height: float, reach: float, la
     i = np.arange(columns)
     j = np.arange(layers)
     ii, jj = np.meshgrid(i, j, indexing="ij")
+    ii, jj = ii.ravel(), jj.ravel()
     # depth below the nearest exposed face: bottom, top, tip (the root joins the tank wall)
-    depth = np.minimum.reduce([jj + 1, layers - jj, columns - ii]).ravel()
+    depth = np.minimum.reduce([jj + 1, layers - jj, columns - ii])
     kind = np.where(depth <= wall_layers, WALL, DUMMY).astype(np.int8)
-    rows = (first + jj.ravel() + 0.5) * spacing
-    left = np.column_stack([(ii.ravel() + 0.5) * spacing, rows])
-    right = np.column_stack([(nx - 0.5 - ii.ravel()) * spacing, rows])
-    return np.concatenate([left, right]), np.concatenate([kind, kind])
+    tip = columns - ii <= wall_layers
+    top = ~tip & (layers - jj <= wall_layers)
+    bottom = ~tip & (jj + 1 <= wall_layers)
+    twice = top & bottom  # laid out once more, for the bottom face
+    face = np.where(twice, 2, np.where(top, 1, np.where(bottom, -1, 0))).astype(np.int8)
+    ii = np.concatenate([ii, ii[twice]])
+    jj = np.concatenate([jj, jj[twice]])
+    kind = np.concatenate([kind, kind[twice]])
+    face = np.concatenate([face, np.full(int(twice.sum()), -2, dtype=np.int8)])
+    offset = (jj + 0.5 - 0.5 * layers) * spacing
+    rows = (first + jj + 0.5) * spacing
+    left = np.column_stack([(ii + 0.5) * spacing, rows])
+    right = np.column_stack([(nx - 0.5 - ii) * spacing, rows])
+    return (np.concatenate([left, right]), np.concatenate([kind, kind]),
+            np.concatenate([face, face]), np.concatenate([offset, offset]))
 
 
 def without_overlap(fluid: np.ndarray, solid: np.ndarray, spacing: float) -> np.ndarray:

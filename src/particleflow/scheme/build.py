@@ -38,9 +38,11 @@ def build_simulation(case, registry: Registry | None = None):
     components = fresh_components(case, registry)
     wall_layers, dummy_layers = components["boundary"].layers(spacing, radii)
     check_memory(v, wall_layers + dummy_layers)
-    position, kind = layout(v["geometry"], spacing, wall_layers, dummy_layers,
-                            reach=v["influence_radius"]["gradient"])
-    state = ParticleState(position, np.zeros_like(position), kind)
+    position, kind, face, face_offset = layout(v["geometry"], spacing, wall_layers,
+                                               dummy_layers,
+                                               reach=v["influence_radius"]["gradient"])
+    state = ParticleState(position, np.zeros_like(position), kind, face=face,
+                          face_offset=face_offset)
     settings = Settings(
         spacing=spacing, density=v["fluid"]["density"], viscosity=v["fluid"]["viscosity"],
         gravity=np.array(v["fluid"]["gravity"], dtype=np.float64), dt=v["time"]["dt"],

@@ -34,6 +34,8 @@ class Simulation:
         self.probes = list(probes)
         self.pipeline = pipeline or Pipeline(mps_stages())
         self.neighbors = None
+        #: the solid pairs the plates' faces hide (core/faces.py), None without plates
+        self.hidden_neighbors = None
         self.solve_info = None
         self.ppe_system = None  # the last PPE (matrix, rhs, solution, free rows) solved
         self.timings: dict[str, float] = {}
@@ -66,6 +68,23 @@ class Simulation:
         self.neighbors = None
         self.ppe_system = None  # its rows were the particles before the removal
         self.refresh_masks()
+
+    def find_neighbors(self) -> None:
+        """This step's neighbour lists, less the pairs that reach through a plate."""
+        from ..core.faces import split_by_faces
+        from ..core.neighbors import find_neighbors
+
+        state = self.state
+        neighbors = find_neighbors(state.position, self.settings.search_radius)
+        normal = None
+        if state.face.any():
+            # the plates lie along the tank's x axis: their normal is its y axis, as it is now
+            axes = np.zeros((2, state.dimensions))
+            axes[1, 1] = 1.0
+            moved, _ = self.motion.rigid_transform(state.time + self.settings.dt, axes)
+            normal = moved[1] - moved[0]
+        self.neighbors, self.hidden_neighbors = split_by_faces(
+            neighbors, state.position, state.kind, state.face, state.face_offset, normal)
 
     def _reference_constants(self) -> None:
         s, dim = self.settings, self.settings.dimensions

@@ -27,7 +27,6 @@ import scipy.sparse as sp
 from ..core.errors import SimulationError
 from ..core.interfaces import CollisionInputs, SourceInputs, SurfaceInputs, WallInputs
 from ..core.loops import neighbours_of, number_density, number_density_rate
-from ..core.neighbors import find_neighbors
 
 
 def move_walls(sim) -> None:
@@ -43,7 +42,7 @@ def explicit(sim) -> None:
     state, s = sim.state, sim.settings
     fluid = sim.fluid
     if sim.neighbors is None:
-        sim.neighbors = find_neighbors(state.position, s.search_radius)
+        sim.find_neighbors()
     viscous = sim.laplacian.apply(sim.neighbourhood("laplacian"), state.velocity, fluid,
                                   sim.all_particles)
     state.velocity[fluid] += s.dt * (s.viscosity * viscous[fluid] + s.gravity)
@@ -52,7 +51,7 @@ def explicit(sim) -> None:
 
 def neighbors(sim) -> None:
     try:
-        sim.neighbors = find_neighbors(sim.state.position, sim.settings.search_radius)
+        sim.find_neighbors()
     except ValueError as error:  # particles thrown far out of the tank: the run has blown up
         raise SimulationError(f"step {sim.state.step + 1} (t = {sim.state.time:.6g} s): "
                               f"{error}") from None
@@ -65,8 +64,13 @@ def collision(sim) -> None:
 
 
 def density(sim) -> None:
-    sim.state.number_density = number_density(sim.state.position, sim.neighbors,
-                                              sim.settings.radii["number_density"], sim.kernel)
+    re = sim.settings.radii["number_density"]
+    sim.state.number_density = number_density(sim.state.position, sim.neighbors, re,
+                                              sim.kernel)
+    if sim.hidden_neighbors is not None:
+        # a plate's wall particle counts the plate behind it, though no pair term sees it
+        sim.state.number_density += number_density(sim.state.position, sim.hidden_neighbors,
+                                                    re, sim.kernel)
 
 
 def surface(sim) -> None:

@@ -1,0 +1,112 @@
+"""The two faces of a baffle plate (core/faces.py): no pair reaches through a plate, the fluid
+beside a plate sees a full neighbourhood of its own face's particles, and a plate's wall
+particles count the plate behind them once."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from particleflow.core.loops import number_density
+from particleflow.core.neighbors import find_neighbors
+from particleflow.core.state import DUMMY, FLUID, WALL
+from particleflow.geometry import shapes
+from particleflow.io.case_file import build_simulation, load_case
+
+from cases import EXAMPLES
+
+BAFFLED_20MM = ["case.spacing=0.02", "geometry.tank.height=0.5", "geometry.tank.fill_depth=0.24",
+                "time.dt=1e-3", "time.end=0.01", "motion.amplitude=0.01",
+                "output.progress_every=0"]
+WIDE = ["components.gradient.type=quintic-pair", "components.boundary.pressure_layers=2"]
+
+
+def _baffled(extra):
+    case = load_case(EXAMPLES / "fig4" / "baffles_h0.4_w0.2.toml", BAFFLED_20MM + extra)
+    sim = build_simulation(case)
+    sim.step()  # the walls moved: the faces follow the tank
+    return sim
+
+
+@pytest.mark.parametrize("carrying, twins", [(1, 0), (2, 1)])
+def test_a_row_both_faces_need_is_laid_out_twice(carrying, twins):
+    columns = 6
+    position, kind, face, offset = shapes.baffles(0.8, 0.02, 0.1, columns * 0.02, 3, carrying)
+    per_plate = 3 * columns + twins * (columns - carrying)
+    assert position.shape == (2 * per_plate, 2)
+    _, copies = np.unique(np.round(position / 0.01).astype(int), axis=0, return_counts=True)
+    assert (copies <= 2).all() and (copies == 2).sum() == 2 * twins * (columns - carrying)
+    assert (np.abs(face) == 2).sum() == 2 * 2 * twins * (columns - carrying)
+    # a face's particles lie on its side of the mid-plane (the twins on it)
+    assert (offset[face > 0] >= 0).all() and (offset[face < 0] <= 0).all()
+    assert (offset[np.abs(face) == 2] == 0).all()
+    # the tip columns belong to no face and carry pressure; so does a dummy core
+    column = np.round(np.minimum(position[:, 0], 0.8 - position[:, 0]) / 0.02 - 0.5)
+    tip = columns - column <= carrying
+    assert (face[tip] == 0).all() and (kind[tip] == WALL).all()
+    assert ((face[~tip] == 0) == (kind[~tip] == DUMMY)).all()
+
+
+@pytest.mark.parametrize("extra", [[], WIDE])
+def test_no_pair_reaches_through_a_plate(extra):
+    sim = _baffled(extra)
+    state, lists = sim.state, sim.neighbors
+    owner = np.repeat(np.arange(state.count), np.diff(lists.indptr))
+    other = lists.indices.astype(np.int64)
+    pairs = set(zip(owner.tolist(), other.tolist()))
+    assert all((j, i) in pairs for i, j in pairs)  # still symmetric
+    both_faced = (state.face[owner] != 0) & (state.face[other] != 0)
+    assert (np.sign(state.face[owner][both_faced]) == np.sign(state.face[other][both_faced])).all()
+    # a fluid particle sees a face only from that face's side of the plate
+    faced = (state.kind[owner] == FLUID) & (state.face[other] != 0)
+    up = state.position[owner[faced], 1] - state.position[other[faced], 1] \
+        + state.face_offset[other[faced]]
+    assert ((up >= 0) == (state.face[other[faced]] > 0)).all()
+    assert faced.any()
+
+
+def test_the_fluid_above_a_plate_sees_a_full_neighbourhood_of_its_own_face():
+    sim = _baffled(WIDE)
+    state = sim.state
+    re = sim.settings.radii["gradient"]
+    top = state.position[state.face > 0, 1].max()
+    fluid = np.flatnonzero(state.kind == FLUID)
+    # one spacing above the left plate's fourth of eight columns (away from tip and root)
+    above = state.position[fluid] - [0.07, top + 0.02]
+    i = fluid[np.argmin(np.hypot(*above.T))]
+    assert np.hypot(*(state.position[i] - [0.07, top + 0.02])) < 1e-3
+    seen = sim.neighbors.of(i).astype(np.int64)
+    seen = seen[np.hypot(*(state.position[seen] - state.position[i]).T) < re]
+    lattice = [(a, b) for a in range(-3, 4) for b in range(-3, 4)
+               if 0 < a * a + b * b < (re / 0.02) ** 2]
+    assert seen.size == len(lattice)  # every lattice site once: no twin seen twice
+    assert (state.face[seen] >= 0).all() and (state.face[seen] != 0).sum() == 8
+    assert sim.carries[seen].all()  # the plate's second row carries this side's pressure
+
+
+@pytest.mark.parametrize("extra", [[], WIDE])
+def test_plate_walls_count_the_plate_behind_them_once(extra):
+    sim = _baffled(extra)
+    state = sim.state
+    re = sim.settings.radii["number_density"]
+    solid = state.kind != FLUID
+    # the solid particles alone, with every twin but one taken out: the plate as one body
+    single = solid & (state.face != -2)
+    everything = find_neighbors(state.position[single], sim.settings.search_radius)
+    full = number_density(state.position[single], everything, re, sim.kernel)
+    solid_only = _restricted(sim.neighbors, solid), _restricted(sim.hidden_neighbors, solid)
+    counted = sum(number_density(state.position, part, re, sim.kernel) for part in solid_only)
+    plate = np.flatnonzero(single & (state.face != 0))
+    index_in_single = np.cumsum(single) - 1
+    assert np.allclose(counted[plate], full[index_in_single[plate]], rtol=1e-12)
+
+
+def _restricted(lists, members):
+    """The pairs of ``lists`` between ``members`` only."""
+    from particleflow.core.neighbors import Neighbors
+
+    owner = np.repeat(np.arange(lists.indptr.size - 1), np.diff(lists.indptr))
+    keep = members[owner] & members[lists.indices.astype(np.int64)]
+    counts = np.bincount(owner[keep], minlength=lists.indptr.size - 1)
+    indptr = np.concatenate([[0], np.cumsum(counts)]).astype(lists.indptr.dtype)
+    return Neighbors(indptr, lists.indices[keep], lists.radius)
