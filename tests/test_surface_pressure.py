@@ -97,3 +97,28 @@ def test_the_pair_gradient_holds_still_water_only_with_the_surface_at_its_place(
         assert shares[0] < -bound and shares[1] > bound
     else:
         assert max(abs(share) for share in shares) < bound
+
+
+@pytest.mark.parametrize("name", registered("surface_pressure"))
+def test_a_surface_pressure_follows_a_neighbour_continuously(name):
+    # the particle beneath the middle of the surface row lifted through twice the surface
+    # particle's depth (where `extrapolated` takes a neighbour in): the surface pressure may not
+    # jump there (it did by 0.2 P_j before the taper, and moved the whole field with it)
+    values = []
+    for lift in (0.5 - 1e-6, 0.5 + 1e-6):
+        sim = _still_water([f"components.surface_pressure.type={name}"])
+        state, spacing = sim.state, sim.settings.spacing
+        rows, surface, dirichlet = _rows(sim)
+        fluid_surface = np.flatnonzero(surface & sim.fluid)
+        middle = fluid_surface[np.argmin(np.abs(state.position[fluid_surface, 0]
+                                                - np.median(state.position[fluid_surface, 0])))]
+        beneath = np.flatnonzero(sim.fluid & (np.hypot(*(state.position - state.position[middle]
+                                                          - [0.0, -spacing]).T) < 1e-9))[0]
+        state.position[beneath, 1] = state.position[middle, 1] - lift * spacing
+        found = sim.surface_pressure.extrapolation(sim, surface, dirichlet)
+        if found is None:
+            return
+        pressure = 1000.0 + 100.0 * np.arange(rows.size) / rows.size
+        values.append((found @ pressure)[sim.pressure_row[middle]])
+    assert values[0] > 0.0
+    assert abs(values[1] - values[0]) < 1e-3 * values[0]

@@ -19,10 +19,22 @@ class ExtrapolatedSurfacePressure(SurfacePressure):
     a fluid neighbour j; with p linear in the depth, each neighbour at least twice as deep as s
     gives P_s = P_j zeta_s / zeta_j, and s takes their average weighed by the kernel:
 
-        P_s = sum_j w_sj (zeta_s / zeta_j) P_j / sum_j w_sj       (j: no surface, not P = 0)
+        P_s = sum_j w_sj phi_j (zeta_s / zeta_j) P_j / max(sum_j w_sj phi_j, W_s / 2)
+                                                                 (j: no surface, not P = 0)
 
     a weight of at most 1/2 per neighbour, so the surface never amplifies the pressure beneath
-    it. A surface particle with no such neighbour (spray) keeps P = 0.
+    it. A surface particle with no such neighbour (spray) keeps P = 0. The taper phi_j rises
+    from 0 at twice s's depth to 1 half a spacing deeper (the row beneath a flat surface, at
+    l0 + l0/2, has phi = 1), and W_s = sum_j w_sj over all of s's fluid neighbours deeper than
+    s (no surface, not P = 0), whatever their depth: so P_s follows its neighbours
+    continuously as they come and go, and a particle with few deep neighbours among shallow
+    ones takes a share of their pressure, not all of it. Taking a
+    neighbour in at full weight the moment it passed twice the depth made a wall particle at
+    the waterline jump from 0 to 117 Pa in one step of still water at 8 mm, and the whole field
+    with it (4.5 Pa at P1, 190 mm below; the single-step spikes of the linear-forcing runs);
+    with the taper the largest step-to-step change of P1 there is 0.03 Pa. (A floor of half a
+    flat surface's weight instead of W_s / 2 made the corner particles of the top row, which
+    have wall beneath them on one side, jump by 335 Pa as they turned surface and back.)
 
     Why: the pair gradient of eq. 4 holds a lattice of still water in equilibrium under the
     hydrostatic field only if every particle carries the pressure at its own centre; with P = 0
@@ -53,12 +65,15 @@ class ExtrapolatedSurfacePressure(SurfacePressure):
         inward /= np.where(length > 0.0, length, 1.0)[:, None]
         zeta_s = self.surface_distance * s.spacing
         zeta = zeta_s + np.einsum("ed,ed->e", offset, inward[owner])
-        use = sim.fluid[cols] & ~surface[cols] & ~dirichlet[cols] & (zeta >= 2.0 * zeta_s) \
-            & (zeta > 0.0)
-        weights = np.where(use, weights, 0.0)
+        taper = np.clip((zeta - 2.0 * zeta_s) / (0.5 * s.spacing), 0.0, 1.0)
+        beneath = sim.fluid[cols] & ~surface[cols] & ~dirichlet[cols] & (zeta > 0.0)
+        use = beneath & (taper > 0.0)
+        least = 0.5 * np.bincount(owner, weights=np.where(beneath, weights, 0.0),
+                                  minlength=state.count)
+        weights = np.where(use, weights * taper, 0.0)
         total = np.bincount(owner, weights=weights, minlength=state.count)
-        share = weights * zeta_s / np.where(use, zeta, 1.0) / np.where(total > 0.0, total,
-                                                                        1.0)[owner]
+        share = weights * zeta_s / np.where(use, zeta, 1.0) / np.where(
+            np.maximum(total, least) > 0.0, np.maximum(total, least), 1.0)[owner]
         keep = np.flatnonzero(~surface[rows] & ~dirichlet[rows])
         pairs = np.flatnonzero(use)
         row_of = sim.pressure_row
