@@ -110,3 +110,26 @@ def _restricted(lists, members):
     counts = np.bincount(owner[keep], minlength=lists.indptr.size - 1)
     indptr = np.concatenate([[0], np.cumsum(counts)]).astype(lists.indptr.dtype)
     return Neighbors(indptr, lists.indices[keep], lists.radius)
+
+
+def test_a_wall_probe_beside_a_plate_reads_its_own_side_only():
+    from particleflow.probes.pressure import PressureProbe
+
+    sim = _baffled(WIDE)
+    state = sim.state
+    top = state.position[state.face > 0, 1].max() + 0.01  # the plate's top face, tank frame
+    bottom = state.position[state.face < 0, 1].min() - 0.01
+    state.pressure[:] = 0.0
+    state.pressure[state.face < 0] = 1e6  # the bottom face, its twins included
+    values = sim_values(sim)
+    above = PressureProbe({"name": "above", "type": "pressure", "position": [0.8, top + 0.005],
+                           "radius": 2.1}, values)
+    below = PressureProbe({"name": "below", "type": "pressure",
+                           "position": [0.8, bottom - 0.005], "radius": 2.1}, values)
+    assert above.read(sim) == 0.0  # the twins 1.25 l0 beneath the point are the other side's
+    assert below.read(sim) > 1e5
+
+
+def sim_values(sim):
+    return {"case": {"spacing": sim.settings.spacing},
+            "geometry": {"tank": {"width": 0.8, "height": 0.5}}}

@@ -97,3 +97,10 @@ def split_by_faces(neighbors: Neighbors, position, kind, face, offset,
         np.ascontiguousarray(normal, dtype=np.float64))
     return (Neighbors(seen_ptr, seen_idx, neighbors.radius),
             Neighbors(hidden_ptr, hidden_idx, neighbors.radius))
+
+
+def seen_from(point, position, face, offset, normal) -> np.ndarray:
+    """The particles a point in the fluid sees by the rule above (a probe's point: a wall
+    probe beside a plate averages only the face on its side)."""
+    height = offset + (np.asarray(point, dtype=np.float64) - position) @ np.asarray(normal)
+    return (face == 0) | ((height >= 0.0) == (face > 0))

@@ -1,13 +1,15 @@
 """``pressure``: the pressure at a point, averaged over the pressure-carrying particles (fluid
 and wall) within ``radius`` of it with the linear weight 1 - r/radius. The weights are
 symmetric in the offset, so a pressure field that is linear in space is read exactly from a
-symmetric neighbourhood; free-surface particles (P = 0) take part like any other. The point is
+symmetric neighbourhood; free-surface particles (P = 0) take part like any other. Beside a
+baffle only the plate's face on the point's side takes part (core/faces.py). The point is
 given in the tank frame at t = 0 and moves with the tank."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from ..core.faces import seen_from
 from ..core.params import REQUIRED, Param
 from ..core.probe import Probe, inside_tank
 from .loops import weighted_average
@@ -40,5 +42,10 @@ class PressureProbe(Probe):
 
     def read(self, simulation) -> float:
         state = simulation.state
-        return float(weighted_average(state.position, state.pressure, simulation.carries,
-                                      self.point(simulation), self.radius))
+        point = self.point(simulation)
+        carriers = simulation.carries
+        if state.face.any():  # beside a plate only its own side's face
+            carriers = carriers & seen_from(point, state.position, state.face, state.face_offset,
+                                            simulation.plate_normal(state.time))
+        return float(weighted_average(state.position, state.pressure, carriers, point,
+                                      self.radius))

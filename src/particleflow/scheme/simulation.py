@@ -76,15 +76,16 @@ class Simulation:
 
         state = self.state
         neighbors = find_neighbors(state.position, self.settings.search_radius)
-        normal = None
-        if state.face.any():
-            # the plates lie along the tank's x axis: their normal is its y axis, as it is now
-            axes = np.zeros((2, state.dimensions))
-            axes[1, 1] = 1.0
-            moved, _ = self.motion.rigid_transform(state.time + self.settings.dt, axes)
-            normal = moved[1] - moved[0]
+        normal = self.plate_normal(state.time + self.settings.dt) if state.face.any() else None
         self.neighbors, self.hidden_neighbors = split_by_faces(
             neighbors, state.position, state.kind, state.face, state.face_offset, normal)
+
+    def plate_normal(self, time: float) -> np.ndarray:
+        """The plates' upward normal at ``time``: the tank's y axis, turned with the tank."""
+        axes = np.zeros((2, self.state.dimensions))
+        axes[1, 1] = 1.0
+        moved, _ = self.motion.rigid_transform(time, axes)
+        return moved[1] - moved[0]
 
     def _reference_constants(self) -> None:
         s, dim = self.settings, self.settings.dimensions
