@@ -133,3 +133,24 @@ def test_a_wall_probe_beside_a_plate_reads_its_own_side_only():
 def sim_values(sim):
     return {"case": {"spacing": sim.settings.spacing},
             "geometry": {"tank": {"width": 0.8, "height": 0.5}}}
+
+
+def test_a_baffled_run_resumes_from_a_checkpoint_to_the_bit(tmp_path):
+    from particleflow.io.checkpoint import read_checkpoint, restore_checkpoint, write_checkpoint
+
+    def build():
+        return build_simulation(load_case(EXAMPLES / "fig4" / "baffles_h0.4_w0.2.toml",
+                                          BAFFLED_20MM + WIDE))
+
+    whole = build()
+    for _ in range(10):
+        whole.step()
+    path = write_checkpoint(tmp_path, whole)
+    for _ in range(10):
+        whole.step()
+    resumed = build()
+    restore_checkpoint(resumed, read_checkpoint(path))
+    for _ in range(10):
+        resumed.step()
+    assert np.array_equal(resumed.state.position, whole.state.position)
+    assert resumed.probe_values == whole.probe_values
