@@ -154,3 +154,25 @@ def test_a_baffled_run_resumes_from_a_checkpoint_to_the_bit(tmp_path):
         resumed.step()
     assert np.array_equal(resumed.state.position, whole.state.position)
     assert resumed.probe_values == whole.probe_values
+
+
+def test_a_pressure_probe_inside_a_plate_says_so(tmp_path):
+    import json
+
+    from particleflow.io.runner import run_case
+
+    # at h/d = 0.2 the three-row plate of 8 mm spans 40-64 mm: the paper's P1 (52.5 mm) inside
+    case = load_case(EXAMPLES / "fig4" / "baffles_h0.4_w0.2.toml",
+                     ["case.spacing=0.008", "geometry.tank.height=0.496", "time.dt=2e-4",
+                      "time.end=0.0004", "output.plots=false",
+                      "geometry.tank.baffles={ h_over_d = 0.2, w_over_L = 0.2 }"])
+    import io
+    stream = io.StringIO()
+    run_case(case, tmp_path / "run", progress=True, stream=stream)
+    notices = json.loads((tmp_path / "run" / "manifest.json").read_text())["notices"]
+    assert len(notices) == 1 and notices[0].startswith("probe P1:") and "inside" in notices[0]
+    assert "note: probe P1:" in stream.getvalue()
+    # at h/d = 0.4 (plate 88-112 mm) no probe is inside: P2 at 115 mm is 3 mm above it
+    sim = build_simulation(load_case(EXAMPLES / "fig4" / "baffles_h0.4_w0.2.toml",
+                                     ["case.spacing=0.008", "geometry.tank.height=0.496"]))
+    assert not [p.notice for p in sim.probes if getattr(p, "notice", None)]

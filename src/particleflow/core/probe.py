@@ -46,6 +46,27 @@ def inside_tank(value: float, top: float, where: str) -> None:
         raise CaseError(where, f"{value!r} m is outside the tank [0, {top}]")
 
 
+def inside_baffle(point, values) -> str | None:
+    """Where a tank-frame point lies inside a baffle plate (its root on the side wall
+    included), a sentence saying so; else None. A pressure probe there reads the plate's face,
+    not the water: at h/d = 0.2 the paper's P1 (52.5 mm) lies 3 mm above a thin plate, inside
+    a plate of three rows at 4 or 8 mm."""
+    tank = values["geometry"]["tank"]
+    plate = tank.get("baffles")
+    if not plate:
+        return None
+    half = 0.5 * plate["layers"] * values["case"]["spacing"]
+    bottom, top = plate["placed_height"] - half, plate["placed_height"] + half
+    x, y = float(point[0]), float(point[1])
+    tolerance = 1e-9 * max(1.0, tank["width"])
+    across = x <= plate["placed_width"] + tolerance or \
+        x >= tank["width"] - plate["placed_width"] - tolerance
+    if across and bottom + tolerance < y < top - tolerance:
+        return (f"({x:g}, {y:g}) m lies inside a baffle plate (from {bottom:.4g} to {top:.4g} m "
+                f"at this spacing): a probe there reads the plate's face, not the water")
+    return None
+
+
 class GaugeProbe(Probe):
     """A probe along the vertical through a tank-frame ``x`` (a wave gauge, a run-up wire)."""
 

@@ -23,6 +23,12 @@ def package_versions() -> dict[str, str]:
     return versions
 
 
+def probe_notices(simulation) -> list[str]:
+    """What the probes say a user should know before trusting their series (a pressure probe
+    inside a baffle plate)."""
+    return [probe.notice for probe in simulation.probes if getattr(probe, "notice", None)]
+
+
 def build_manifest(case, simulation, registry) -> dict:
     state = simulation.state
     providers = {family: registry.families[family][c.name].distribution
@@ -38,6 +44,7 @@ def build_manifest(case, simulation, registry) -> dict:
         "case": case.values,
         "case_text": case.text,
         "stages": list(simulation.pipeline.names),
+        "notices": probe_notices(simulation),
         "particles": {"total": int(state.count)} | {
             name: int((state.kind == code).sum()) for code, name in KIND_NAMES.items()},
         "reference": {"n0": simulation.n0, "lambda": simulation.lam,

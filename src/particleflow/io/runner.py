@@ -17,7 +17,7 @@ from ..scheme.health import Health
 from ..scheme.simulation import single_threaded_blas
 from .atomic import temporary_sibling, write_atomic
 from .case_file import Case, build_simulation
-from .manifest import build_manifest, dumps
+from .manifest import build_manifest, dumps, probe_notices
 from .plots import plot_run
 from .probe_table import read_probes  # noqa: F401  (re-exported: the run folder's reader)
 from .checkpoint import latest_checkpoint, restore_checkpoint, write_checkpoint
@@ -252,6 +252,8 @@ def run_case(case: Case, out: str | Path, progress: bool = True, overwrite: bool
         estimate = memory_bytes(state.count)
         stream.write(f"{state.count:,} particles ({int(sim.fluid.sum()):,} fluid), about "
                      f"{estimate / 1e6:,.0f} MB; {sim.steps_total:,} steps\n")
+        for notice in probe_notices(sim):
+            stream.write(f"note: {notice}\n")
     folder = prepare_folder(Path(out), overwrite=overwrite, resume=resume)
     run_folder = RunFolder(folder)
     output = case.values["output"]

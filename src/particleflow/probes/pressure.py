@@ -11,7 +11,7 @@ import numpy as np
 
 from ..core.faces import seen_from
 from ..core.params import REQUIRED, Param
-from ..core.probe import Probe, inside_tank
+from ..core.probe import Probe, inside_baffle, inside_tank
 from .loops import weighted_average
 
 
@@ -28,6 +28,9 @@ class PressureProbe(Probe):
         super().__init__(table, values)
         self.position = np.asarray(table["position"], dtype=np.float64)
         self.radius = table["radius"] * values["case"]["spacing"]
+        where = inside_baffle(self.position, values)
+        #: what a user should know before trusting this probe's series (None: nothing)
+        self.notice = None if where is None else f"probe {self.name}: {where}"
 
     @classmethod
     def check(cls, table, values, where):
