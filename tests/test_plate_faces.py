@@ -176,3 +176,20 @@ def test_a_pressure_probe_inside_a_plate_says_so(tmp_path):
     sim = build_simulation(load_case(EXAMPLES / "fig4" / "baffles_h0.4_w0.2.toml",
                                      ["case.spacing=0.008", "geometry.tank.height=0.496"]))
     assert not [p.notice for p in sim.probes if getattr(p, "notice", None)]
+
+
+def test_the_tank_wall_behind_a_plate_root_carries_only_within_reach_of_fluid():
+    # the second layer behind the root lies 2 sqrt(2) l0 from the nearest cell fluid can take,
+    # just beyond 2.8 l0: as a wall particle it turned wet and dry every step (365 Pa at P1)
+    sim = build_simulation(load_case(EXAMPLES / "fig4" / "baffles_h0.4_w0.2.toml",
+                                     BAFFLED_20MM + WIDE))
+    state = sim.state
+    ref = state.reference_position
+    plate = state.face != 0
+    low, high = ref[plate, 1].min(), ref[plate, 1].max()
+    middle = 0.5 * (low + high)
+    second = np.isclose(ref[:, 0], -0.03) & (state.face == 0)
+    behind = second & np.isclose(ref[:, 1], middle)
+    assert behind.sum() == 1 and state.kind[behind][0] == DUMMY
+    away = second & (np.abs(ref[:, 1] - middle) > 0.1) & (ref[:, 1] > 0.0) & (ref[:, 1] < 0.5)
+    assert away.any() and (state.kind[away] == WALL).all()

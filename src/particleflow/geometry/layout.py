@@ -20,14 +20,18 @@ def layout(table: dict, spacing: float, wall_layers: int, dummy_layers: int,
     fluid = [shapes.fluid_block(b["origin"], b["size"], spacing, f"geometry.blocks.{k}")
              for k, b in enumerate(blocks)]
     fluid = np.concatenate(fluid) if fluid else np.empty((0, 2))
-    solids = [shapes.tank(tank["width"], tank["height"], spacing, wall_layers, dummy_layers,
-                            roof=tank["roof"], reach=reach)]
+    plates = None
     if tank.get("baffles"):
         b = tank["baffles"]
-        solids.append(shapes.baffles(tank["width"], spacing, b["height"], b["width"],
-                                       b["layers"], wall_layers))
+        plates = shapes.baffles(tank["width"], spacing, b["height"], b["width"], b["layers"],
+                                wall_layers)
         # the fill is laid out across the whole tank; the plates' cells are emptied of fluid
-        fluid = shapes.without_overlap(fluid, solids[-1][0], spacing)
+        fluid = shapes.without_overlap(fluid, plates[0], spacing)
+    solids = [shapes.tank(tank["width"], tank["height"], spacing, wall_layers, dummy_layers,
+                          roof=tank["roof"], reach=reach,
+                          blocked=None if plates is None else plates[0])]
+    if plates is not None:
+        solids.append(plates)
     keys = np.round(fluid / spacing * 2).astype(np.int64)
     if np.unique(keys, axis=0).shape[0] != keys.shape[0]:
         raise CaseError("geometry.blocks", "fluid blocks overlap each other or the fill depth")

@@ -32,7 +32,7 @@ def cell_count(length: float, spacing: float, path: str) -> int:
 
 def tank(width: float, height: float, spacing: float, wall_layers: int, dummy_layers: int,
          roof: bool = False, path: str = "geometry.tank",
-         reach: float = np.inf) -> tuple[np.ndarray, np.ndarray]:
+         reach: float = np.inf, blocked: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Positions and kinds of the wall and dummy particles of a rectangular 2-D tank.
 
     The inner region is [0, width] x [0, height]; without a roof the side walls stop at ``height``.
@@ -40,7 +40,10 @@ def tank(width: float, height: float, spacing: float, wall_layers: int, dummy_la
     lattice site lies within ``reach`` spacings (the gradient's radius): the corners of the
     inner layers lie farther out (2 sqrt(2) l0 for the second) and, as pressure unknowns
     coupled to no fluid, turned wet and dry as the corner fluid moved by a hair, which shifted
-    the whole pressure field by 165 Pa a step (docs/theory.md).
+    the whole pressure field by 165 Pa a step (docs/theory.md). ``blocked``: positions of
+    solid particles inside the tank (baffle plates), whose cells no fluid can take: behind a
+    plate's root the second layer is 2 sqrt(2) l0 from the nearest cell fluid can reach, and as
+    a wall particle it turned wet and dry every step and moved P1 by 365 Pa.
     """
     nx = cell_count(width, spacing, f"{path}.width")
     ny = cell_count(height, spacing, f"{path}.height")
@@ -53,6 +56,16 @@ def tank(width: float, height: float, spacing: float, wall_layers: int, dummy_la
     ii, jj, depth = ii[outside], jj[outside], depth[outside]
     position = np.column_stack([(ii + 0.5) * spacing, (jj + 0.5) * spacing])
     nearest = np.hypot(ii - np.clip(ii, 0, nx - 1), jj - np.clip(jj, 0, ny - 1))
+    if blocked is not None and len(blocked) and np.isfinite(reach):
+        from scipy.spatial import cKDTree
+
+        cells = np.floor(np.asarray(blocked) / spacing).astype(np.int64)
+        free = np.ones((nx, ny), dtype=np.bool_)
+        inside = (cells[:, 0] >= 0) & (cells[:, 0] < nx) & (cells[:, 1] >= 0) & (cells[:, 1] < ny)
+        free[cells[inside, 0], cells[inside, 1]] = False
+        sites = np.argwhere(free).astype(np.float64)
+        if sites.size:
+            nearest, _ = cKDTree(sites).query(np.column_stack([ii, jj]).astype(np.float64))
     wall = (depth <= wall_layers) & ((depth == 1) | (nearest < reach))
     kind = np.where(wall, WALL, DUMMY).astype(np.int8)
     return position, kind
