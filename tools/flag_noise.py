@@ -78,7 +78,8 @@ def main(argv=None) -> int:
                                                    mask, point, probe.radius))
     step = np.abs(np.diff(values))
     counts = np.array(changes[1:])
-    print(f"# {args.probe}, {len(values)} steps from t = {sim.state.time - len(values) * sim.settings.dt:.4f} s")
+    begin = sim.state.time - len(values) * sim.settings.dt
+    print(f"# {args.probe}, {len(values)} steps from t = {begin:.4f} s")
     print("| flags changed | steps | mean abs change (Pa) | median (Pa) |\n|---|---|---|---|")
     for low, high in CLASSES:
         chosen = (counts >= low) & (counts <= (high if high is not None else counts.max()))

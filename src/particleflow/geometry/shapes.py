@@ -121,7 +121,8 @@ def baffles(width: float, spacing: float, centre_height: float, reach: float, la
     a face the fluid touches are wall particles (they carry pressure), the core is dummy.
 
     Away from the tip a particle belongs to the face it lies within ``wall_layers`` of: face
-    +1 (top) or -1 (bottom) (+2 / -2 for a twin, below), and ``offset`` is its height above the plate's mid-plane. The
+    +1 (top) or -1 (bottom) (+2 / -2 for a twin, below), and ``offset`` is its height above
+    the plate's mid-plane. The
     simulation hides a faced particle from the fluid on the plate's other side and from the
     other face's particles (core/faces.py), so a plate passes no pressure through it. A row
     within ``wall_layers`` of both faces (the core of a three-row plate when the gradient

@@ -72,8 +72,9 @@ class ExtrapolatedSurfacePressure(SurfacePressure):
                                   minlength=state.count)
         weights = np.where(use, weights * taper, 0.0)
         total = np.bincount(owner, weights=weights, minlength=state.count)
-        share = weights * zeta_s / np.where(use, zeta, 1.0) / np.where(
-            np.maximum(total, least) > 0.0, np.maximum(total, least), 1.0)[owner]
+        norm = np.maximum(total, least)
+        share = weights * zeta_s / np.where(use, zeta, 1.0) / np.where(norm > 0.0, norm,
+                                                                        1.0)[owner]
         keep = np.flatnonzero(~surface[rows] & ~dirichlet[rows])
         pairs = np.flatnonzero(use)
         row_of = sim.pressure_row
