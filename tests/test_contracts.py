@@ -12,6 +12,7 @@ from particleflow.core.interfaces import (FAMILIES, CollisionInputs, Neighbourho
 from particleflow.core.lattice import (laplacian_lambda, reference_number_density,
                                        surface_vector_norm)
 from particleflow.core.loops import neighbours_of, number_density
+from particleflow.core.sparse import FactoredMatrix
 from particleflow.core.state import DUMMY, FLUID, WALL
 
 from particleflow.testing import (REGISTRY, component, find_neighbors, interior, lattice,
@@ -290,6 +291,25 @@ def test_linear_solver_solves_a_poisson_system(name):
     x, info = solver.solve(matrix, rhs, np.zeros(n * n))
     assert np.linalg.norm(x - truth) / np.linalg.norm(truth) < 1e-8
     assert info.residual < 1e-10 and info.iterations >= 1
+
+
+@pytest.mark.parametrize("name", registered("linear_solver"))
+def test_linear_solver_solves_a_factored_system(name):
+    """The exact projection hands its matrix over as U^T U + V + diag(d): every solver takes
+    it (formed or applied from its factors) and finds the formed matrix's solution."""
+    n = 30
+    difference = sp.diags([-1.0, 1.0], [0, 1], shape=(n - 1, n))  # U^T U: the 1-D Laplacian
+    gram = sp.kron(difference, sp.identity(n)).tocsr()  # only in x: V and d make it definite
+    rest = 0.1 * sp.kronsum(sp.diags([-1.0, 2.0, -1.0], [-1, 0, 1], shape=(n, n)),
+                            sp.csr_matrix((n, n))).tocsr()
+    factored = FactoredMatrix(gram, rest, np.full(n * n, 0.05))
+    truth = np.random.default_rng(4).normal(size=n * n)
+    rhs = factored.tocsr() @ truth
+    solver = REGISTRY.create("linear_solver", {"type": name, **(
+        {"tolerance": 1e-12} if "tolerance" in REGISTRY.get("linear_solver", name).params else {})})
+    x, info = solver.solve(factored, rhs, np.zeros(n * n))
+    assert np.linalg.norm(x - truth) / np.linalg.norm(truth) < 1e-8
+    assert info.residual < 1e-10
 
 
 @pytest.mark.parametrize("name", registered("motion"))

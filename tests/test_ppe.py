@@ -20,8 +20,9 @@ def system():
         sim.step()
     for name in ("move_walls", "explicit", "neighbors", "collision", "density", "surface"):
         sim.pipeline.stage(name)(sim)
-    full, anchored = stages._assemble(sim, sim.state.surface)
-    assert not stages._floating(full, anchored).any()
+    factored, anchored = stages._assemble(sim, sim.state.surface)
+    assert not stages._floating(factored, anchored).any()
+    full = factored.tocsr()
     free = ~sim.state.surface[sim.pressure_particles]
     assert free.sum() < free.size  # the case has a free surface
     matrix = full[free][:, free]  # the Dirichlet rows removed

@@ -43,7 +43,8 @@ def test_projection_system_is_well_formed_and_its_pressure_reduces_the_divergenc
     # docs/validation.md, "Ranking the remedies")
     sim.settings.clamp_negative_pressure = False
     dirichlet = sim.state.surface.copy()
-    matrix, anchored = stages._assemble(sim, dirichlet)
+    factored, anchored = stages._assemble(sim, dirichlet)
+    matrix = factored.tocsr()
     rows = sim.pressure_particles
     boundary = dirichlet[rows]
     assert matrix.shape == (rows.size, rows.size) and matrix.has_sorted_indices
@@ -147,7 +148,7 @@ def test_exact_projection_matrix_is_the_normal_matrix_of_the_gradient():
     pressure = np.random.default_rng(5).random(sim.state.count) * sim.carries
     applied = sim.gradient.apply(hood, pressure, sim.fluid, sim.carries)
     assert np.allclose(g @ pressure, applied.ravel(), rtol=0, atol=1e-12 * np.abs(applied).max())
-    matrix, _ = stages._assemble(sim, sim.state.surface)
+    matrix = stages._assemble(sim, sim.state.surface)[0].tocsr()
     rows = sim.pressure_particles
     free = ~sim.state.surface[rows]
     g_free = g[:, rows[free]]

@@ -1,4 +1,5 @@
-"""The compiled sparse helpers give scipy's results to the bit (core/sparse.py)."""
+"""A PPE matrix kept as its factors (core/sparse.py: U^T U + V + diag(d)) behaves as the matrix
+it stands for: products, diagonal, the reduction T^T M T and the unanchored rows."""
 
 from __future__ import annotations
 
@@ -6,28 +7,60 @@ import numpy as np
 import scipy.sparse as sp
 from hypothesis import given, settings, strategies as st
 
-from particleflow.core.sparse import weighted_sum
+from particleflow.core.sparse import FactoredMatrix, assembled, factored_product
+from particleflow.scheme.stages import _floating
+
+
+def _factored(seed: int, density: float, n: int = 30, gram_rows: int = 45):
+    rng = np.random.default_rng(seed)
+    gram = sp.random(gram_rows, n, density=density, format="csr", random_state=rng)
+    rest = sp.random(n, n, density=density / 2, format="csr", random_state=rng)
+    rest = (rest + rest.T).tocsr()
+    return FactoredMatrix(gram, rest, rng.random(n) * (rng.random(n) < 0.3)), rng
+
+
+def _formed(m: FactoredMatrix) -> np.ndarray:
+    return (m.gram.T @ m.gram + m.rest).toarray() + np.diag(m.diagonal_part)
 
 
 @settings(max_examples=30, deadline=None)
-@given(seed=st.integers(0, 10_000), density=st.floats(0.05, 0.6), wa=st.floats(-2.0, 2.0),
-       wb=st.floats(-2.0, 2.0))
-def test_weighted_sum_is_scipys_to_the_bit(seed, density, wa, wb):
-    rng = np.random.default_rng(seed)
-    a = sp.random(40, 40, density=density, format="csr", random_state=rng)
-    b = sp.random(40, 40, density=density, format="csr", random_state=rng)
-    b.data[: b.nnz // 3] = rng.choice([-1.0, 1.0], b.nnz // 3)
-    a = (a + a.T).tocsr()
-    expected = (wa * a + wb * b).tocsr()
-    expected.sort_indices()
-    got = weighted_sum(a, wa, b, wb)
-    assert np.array_equal(got.indptr, expected.indptr)
-    assert np.array_equal(got.indices, expected.indices)
-    assert np.array_equal(got.data, expected.data)
+@given(seed=st.integers(0, 10_000), density=st.floats(0.02, 0.4))
+def test_a_factored_matrix_is_the_matrix_it_stands_for(seed, density):
+    factored, rng = _factored(seed, density)
+    expected = _formed(factored)
+    x = rng.normal(size=factored.shape[0])
+    scale = np.abs(expected).max() * np.abs(x).sum() + 1e-300
+    assert np.allclose(factored @ x, expected @ x, rtol=0, atol=1e-13 * scale)
+    assert np.allclose(factored.diagonal(), np.diag(expected), rtol=0, atol=1e-13 * scale)
+    formed = assembled(factored)
+    assert sp.isspmatrix_csr(formed) and formed.has_sorted_indices
+    assert np.allclose(formed.toarray(), expected, rtol=0, atol=1e-13 * scale)
+    transfer = sp.random(30, 30, density=0.1, format="csr", random_state=rng) + sp.identity(30)
+    reduced = factored.reduced(transfer.tocsr())
+    assert np.allclose(_formed(reduced), (transfer.T @ expected @ transfer),
+                       rtol=0, atol=1e-12 * np.abs(expected).max() * 4)
 
 
-def test_entries_that_cancel_are_left_out_as_scipy_does():
-    a = sp.csr_matrix(np.array([[1.0, 2.0], [0.0, 3.0]]))
-    b = sp.csr_matrix(np.array([[1.0, 0.0], [4.0, 3.0]]))
-    got = weighted_sum(a, 1.0, b, -1.0)
-    assert got.nnz == 2 and np.array_equal(got.toarray(), [[0.0, 2.0], [-4.0, 0.0]])
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 10_000), density=st.floats(0.005, 0.1))
+def test_unanchored_rows_are_those_no_coupling_links_to_an_anchor(seed, density):
+    factored, rng = _factored(seed, density, n=40, gram_rows=10)
+    anchored = rng.random(40) < 0.1
+    formed = _formed(factored) != 0.0
+    np.fill_diagonal(formed, False)
+    reached = anchored.copy()
+    for _ in range(40):  # transitive closure by repeated steps
+        reached |= formed[reached].any(axis=0)
+    assert np.array_equal(factored.unanchored(anchored), ~reached)
+    assert np.array_equal(_floating(factored, anchored), ~reached)
+    assert np.array_equal(_floating(factored.tocsr(), anchored), ~reached)
+
+
+def test_a_csr_matrix_applies_as_itself_to_the_bit():
+    """The defaults' own CSR systems (no U, d = 0) run the compiled CG as before the factoring."""
+    rng = np.random.default_rng(2)
+    matrix = sp.random(50, 50, density=0.2, format="csr", random_state=rng)
+    x = rng.normal(size=50)
+    y = np.empty(50)
+    factored_product(*FactoredMatrix.of(matrix).arrays(), x, y)
+    assert np.array_equal(y, matrix @ x)

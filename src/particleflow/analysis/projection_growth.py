@@ -88,7 +88,7 @@ def ppe_matrix(sim) -> tuple[sp.csr_matrix, np.ndarray]:
     """A = -lap over the free rows (the PPE the stage solves) and those rows' particles."""
     from ..scheme.stages import _assemble
 
-    matrix, _ = _assemble(sim, sim.state.surface.copy())
+    matrix = _assemble(sim, sim.state.surface.copy())[0].tocsr()
     rows = sim.pressure_particles
     free = ~sim.state.surface[rows]
     return matrix[free][:, free].tocsr(), rows[free]

@@ -227,7 +227,9 @@ class Projection(Component):
     @abstractmethod
     def matrix(self, sim, dirichlet: np.ndarray):
         """The PPE matrix over the pressure-carrying particles (row r is particle
-        ``sim.pressure_particles[r]``) as ``(csr_matrix, anchored)``: rows of ``dirichlet``
+        ``sim.pressure_particles[r]``) as ``(matrix, anchored)``, the matrix a csr_matrix or,
+        where it is a Gram product cheaper applied than formed, a
+        :class:`~particleflow.core.sparse.FactoredMatrix`: rows of ``dirichlet``
         particles are a positive multiple of the identity, uncoupled; ``anchored[r]`` says row r
         is Dirichlet or couples to a Dirichlet particle (see :meth:`Laplacian.matrix`)."""
 
@@ -256,7 +258,10 @@ class LinearSolver(Component):
 
     @abstractmethod
     def solve(self, matrix, rhs, x0) -> tuple[np.ndarray, SolveInfo]:
-        """Return the solution and how it went; ``x0`` is the warm start."""
+        """Return the solution and how it went; ``x0`` is the warm start. ``matrix``: a
+        csr_matrix or a :class:`~particleflow.core.sparse.FactoredMatrix` (``matrix @ x``
+        and ``diagonal()`` work on both; ``particleflow.core.sparse.assembled(matrix)`` gives
+        its CSR form)."""
 
 
 class Motion(Component):

@@ -1,9 +1,10 @@
-"""Compiled helpers for the sparse matrices of the pressure stage (CSR, sorted column indices).
+"""The pressure stage's sparse matrices: a PPE matrix kept as its factors, U^T U + V + diag(d),
+and the compiled loops that apply it and find its unanchored rows.
 
-scipy's general routines pay for generality on the hot path: ``wa * A + wb * B`` makes two
-scaled copies and a third matrix (6.5 ms a step on the paper's case, docs/performance.md).
-These do the same arithmetic in one pass, in the same order, so the results are identical to
-the bit.
+The exact projection's matrix is a Gram product, (1 - epsilon) G^T G + epsilon L: formed, its
+stencil reaches two gradient radii and the products cost most of the assembly (26.8 of 38 ms a
+step at 4 mm, docs/performance.md); applied from G it costs two passes over G's entries. CG
+needs only products, so the matrix is formed only when an AMG hierarchy is rebuilt from it.
 """
 
 from __future__ import annotations
@@ -13,64 +14,160 @@ import numpy as np
 import scipy.sparse as sp
 
 
-@nb.njit(cache=True, inline="always")
-def _merged_row(a_indptr, a_indices, a_data, wa, b_indptr, b_indices, b_data, wb, r, indices,
-                data, slot):
-    """Row r of wa A + wb B, exact zeros left out (as scipy's sum does): written from ``slot``
-    on, or only counted where ``slot`` < 0. Returns the row's entry count."""
-    p, q, count = a_indptr[r], b_indptr[r], 0
-    pe, qe = a_indptr[r + 1], b_indptr[r + 1]
-    while p < pe or q < qe:
-        if q >= qe or (p < pe and a_indices[p] < b_indices[q]):
-            column, value = a_indices[p], wa * a_data[p]
-            p += 1
-        elif p >= pe or b_indices[q] < a_indices[p]:
-            column, value = b_indices[q], wb * b_data[q]
-            q += 1
-        else:
-            column, value = a_indices[p], wa * a_data[p] + wb * b_data[q]
-            p += 1
-            q += 1
-        if value != 0.0:
-            if slot >= 0:
-                indices[slot + count] = column
-                data[slot + count] = value
-            count += 1
-    return count
+@nb.njit(cache=True)
+def factored_product(g_indptr, g_indices, g_data, r_indptr, r_indices, r_data, d, x, y):
+    """y = (U^T U + V + diag(d)) x from the arrays of U (gram) and V (rest); returns x . y.
+
+    V's rows first, each summed in its index order from d x: with no U and d = 0 this is the
+    plain CSR product to the bit. U^T (U x) is one pass over U's rows, each read twice while in
+    cache: its dot product with x, then scattered back."""
+    for row in range(x.size):
+        s = d[row] * x[row]
+        for k in range(r_indptr[row], r_indptr[row + 1]):
+            s += r_data[k] * x[r_indices[k]]
+        y[row] = s
+    for row in range(g_indptr.size - 1):
+        s = 0.0
+        for k in range(g_indptr[row], g_indptr[row + 1]):
+            s += g_data[k] * x[g_indices[k]]
+        if s != 0.0:
+            for k in range(g_indptr[row], g_indptr[row + 1]):
+                y[g_indices[k]] += g_data[k] * s
+    total = 0.0
+    for row in range(x.size):
+        total += x[row] * y[row]
+    return total
 
 
-@nb.njit(cache=True, parallel=True)
-def _weighted_sum_loop(a_indptr, a_indices, a_data, wa, b_indptr, b_indices, b_data, wb):
-    """CSR arrays of wa A + wb B for sorted CSR A and B of one shape: count, then fill."""
-    n = a_indptr.size - 1
-    count = np.zeros(n + 1, dtype=np.int64)
-    no_indices = np.empty(0, dtype=a_indices.dtype)
-    no_data = np.empty(0)
-    for r in nb.prange(n):
-        count[r + 1] = _merged_row(a_indptr, a_indices, a_data, wa, b_indptr, b_indices, b_data,
-                                   wb, r, no_indices, no_data, -1)
-    indptr = np.cumsum(count)
-    indices = np.empty(indptr[n], dtype=a_indices.dtype)
-    data = np.empty(indptr[n])
-    for r in nb.prange(n):
-        _merged_row(a_indptr, a_indices, a_data, wa, b_indptr, b_indices, b_data, wb, r,
-                    indices, data, indptr[r])
-    return indptr, indices, data
+@nb.njit(cache=True)
+def _root(parent, a):
+    while parent[a] != a:
+        parent[a] = parent[parent[a]]
+        a = parent[a]
+    return a
 
 
-def weighted_sum(a, wa: float, b, wb: float) -> sp.csr_matrix:
-    """wa A + wb B for CSR matrices of one shape (sorted indices made if missing)."""
-    if a.shape != b.shape:
-        raise ValueError(f"shapes differ: {a.shape} and {b.shape}")
-    for matrix in (a, b):
-        if not matrix.has_sorted_indices:
-            matrix.sort_indices()
-    indices_type = np.promote_types(a.indices.dtype, b.indices.dtype)
-    indptr, indices, data = _weighted_sum_loop(
-        a.indptr.astype(np.int64, copy=False), a.indices.astype(indices_type, copy=False),
-        a.data.astype(np.float64, copy=False), float(wa), b.indptr.astype(np.int64, copy=False),
-        b.indices.astype(indices_type, copy=False), b.data.astype(np.float64, copy=False),
-        float(wb))
-    out = sp.csr_matrix((data, indices, indptr), shape=a.shape)
-    out.has_sorted_indices = True
+@nb.njit(cache=True)
+def _unanchored(g_indptr, g_indices, r_indptr, r_indices, anchored):
+    """Rows that no chain of couplings (a row of U couples all its columns, an entry of V its
+    row and column) links to an ``anchored`` row: union-find over both."""
+    n = anchored.size
+    parent = np.arange(n)
+    for row in range(g_indptr.size - 1):
+        if g_indptr[row + 1] > g_indptr[row]:
+            first = _root(parent, g_indices[g_indptr[row]])
+            for k in range(g_indptr[row] + 1, g_indptr[row + 1]):
+                other = _root(parent, g_indices[k])
+                if other != first:
+                    parent[other] = first
+    for row in range(n):
+        for k in range(r_indptr[row], r_indptr[row + 1]):
+            a, b = _root(parent, row), _root(parent, r_indices[k])
+            if a != b:
+                parent[b] = a
+    reached = np.zeros(n, dtype=np.bool_)
+    for row in range(n):
+        if anchored[row]:
+            reached[_root(parent, row)] = True
+    out = np.empty(n, dtype=np.bool_)
+    for row in range(n):
+        out[row] = not reached[_root(parent, row)]
     return out
+
+
+def _unsigned(array, unsigned):
+    """An index array as ``unsigned``: viewed where the width matches (scipy's are never
+    negative), else converted."""
+    return (array.view(unsigned) if array.dtype.itemsize == np.dtype(unsigned).itemsize
+            else array.astype(unsigned))
+
+
+class FactoredMatrix:
+    """M = U^T U + V + diag(d), kept as its factors: a PPE matrix that is a Gram product (the
+    exact projection's G^T G) costs several times more to form than to apply, so CG applies it
+    from U, and the matrix is formed (``tocsr``) only where something needs its entries (an AMG
+    hierarchy's build, a direct solve). ``gram`` U: CSR (k, n) or None; ``rest`` V: CSR (n, n);
+    ``diagonal_part`` d: (n,)."""
+
+    def __init__(self, gram, rest, diagonal_part=None):
+        self.rest = sp.csr_matrix(rest)
+        self.shape = self.rest.shape
+        if gram is not None:
+            gram = sp.csr_matrix(gram)
+            if gram.shape[1] != self.shape[1]:
+                raise ValueError(f"U has {gram.shape[1]} columns, V {self.shape[1]}")
+        self.gram = gram
+        n = self.shape[0]
+        self.diagonal_part = (np.zeros(n) if diagonal_part is None
+                              else np.asarray(diagonal_part, dtype=np.float64).copy())
+        self._assembled = None
+
+    @classmethod
+    def of(cls, matrix) -> "FactoredMatrix":
+        """``matrix`` itself when factored, else a CSR matrix as M = V."""
+        return matrix if isinstance(matrix, cls) else cls(None, matrix)
+
+    def __matmul__(self, x):
+        x = np.asarray(x, dtype=np.float64)
+        y = self.rest @ x + self.diagonal_part * x
+        if self.gram is not None:
+            y += self.gram.T @ (self.gram @ x)
+        return y
+
+    def diagonal(self) -> np.ndarray:
+        d = self.rest.diagonal() + self.diagonal_part
+        if self.gram is not None:
+            d += np.bincount(self.gram.indices, weights=self.gram.data**2, minlength=d.size)
+        return d
+
+    def add_diagonal(self, values) -> None:
+        self.diagonal_part = self.diagonal_part + values
+        self._assembled = None
+
+    def tocsr(self) -> sp.csr_matrix:
+        """M formed, sorted (kept until the factors change)."""
+        if self._assembled is None:
+            matrix = self.rest.copy()
+            if np.any(self.diagonal_part):
+                matrix = (matrix + sp.diags(self.diagonal_part)).tocsr()
+            if self.gram is not None:
+                matrix = (matrix + (self.gram.T.tocsr() @ self.gram)).tocsr()
+            matrix.sort_indices()
+            self._assembled = matrix
+        return self._assembled
+
+    def toarray(self) -> np.ndarray:
+        return self.tocsr().toarray()
+
+    def arrays(self):
+        """(U's indptr, indices, data, V's indptr, indices, data, d) for the compiled loops,
+        every index array of one unsigned type (one compiled signature)."""
+        gram = self.gram if self.gram is not None else sp.csr_matrix((0, self.shape[1]))
+        big = max(gram.nnz, self.rest.nnz) >= 2**31
+        unsigned = np.uint64 if big else np.uint32
+        arrays = []
+        for m in (gram, self.rest):
+            arrays += [_unsigned(m.indptr, unsigned), _unsigned(m.indices, unsigned),
+                       m.data.astype(np.float64, copy=False)]
+        return (*arrays, self.diagonal_part)
+
+    def unanchored(self, anchored) -> np.ndarray:
+        """Rows that no chain of couplings links to an ``anchored`` row."""
+        g_indptr, g_indices, _, r_indptr, r_indices, _, _ = self.arrays()
+        return _unanchored(g_indptr, g_indices, r_indptr, r_indices,
+                           np.asarray(anchored, dtype=np.bool_))
+
+    def reduced(self, transfer) -> "FactoredMatrix":
+        """T^T M T, still factored: (U T)^T (U T) + T^T (V + diag d) T."""
+        rest = self.rest
+        if np.any(self.diagonal_part):
+            rest = (rest + sp.diags(self.diagonal_part)).tocsr()
+        rest = (transfer.T.tocsr() @ (rest @ transfer)).tocsr()
+        rest.sort_indices()
+        gram = None if self.gram is None else (self.gram @ transfer).tocsr()
+        return FactoredMatrix(gram, rest)
+
+
+def assembled(matrix) -> sp.csr_matrix:
+    """A PPE matrix as CSR, formed from its factors where it is a :class:`FactoredMatrix`."""
+    return matrix.tocsr() if isinstance(matrix, FactoredMatrix) else sp.csr_matrix(matrix)

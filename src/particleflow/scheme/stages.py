@@ -26,6 +26,7 @@ import scipy.sparse as sp
 
 from ..core.errors import SimulationError
 from ..core.interfaces import CollisionInputs, SourceInputs, SurfaceInputs, WallInputs
+from ..core.sparse import FactoredMatrix
 from ..core.loops import neighbours_of, number_density, number_density_rate
 
 
@@ -93,36 +94,15 @@ def surface(sim) -> None:
 
 
 def _assemble(sim, dirichlet):
-    """The PPE matrix over every pressure-carrying particle; Dirichlet rows are identity rows."""
-    return sim.projection.matrix(sim, dirichlet)
-
-
-@nb.njit(cache=True)
-def _unreached(indptr, indices, anchored):
-    """Rows no path of matrix couplings links to an anchored row (breadth-first search)."""
-    n = anchored.size
-    reached = anchored.copy()
-    queue = np.flatnonzero(anchored)
-    stack = np.empty(n, dtype=np.int64)
-    top = 0
-    for r in queue:
-        stack[top] = r
-        top += 1
-    while top > 0:
-        top -= 1
-        r = stack[top]
-        for k in range(indptr[r], indptr[r + 1]):
-            c = indices[k]
-            if not reached[c]:
-                reached[c] = True
-                stack[top] = c
-                top += 1
-    return ~reached
+    """The PPE matrix over every pressure-carrying particle, as a :class:`FactoredMatrix`
+    (a projection may give it factored, or as CSR); Dirichlet rows are identity rows."""
+    matrix, anchored = sim.projection.matrix(sim, dirichlet)
+    return FactoredMatrix.of(matrix), anchored
 
 
 def _floating(matrix, anchored) -> np.ndarray:
     """Rows in groups that touch no Dirichlet particle: their PPE alone would be singular."""
-    return _unreached(matrix.indptr, matrix.indices, anchored)
+    return FactoredMatrix.of(matrix).unanchored(anchored)
 
 
 @nb.njit(cache=True)
@@ -140,14 +120,12 @@ def _reduce(matrix, rhs, free, transfer, head):
     model's or the surface model's extrapolation): T^T A T, T^T (b - A h); the extrapolated
     rows keep their place as decoupled rows with P = 0 (same size and order every step: the
     AMG hierarchy is reused), and ``restore`` maps the solution back to every row."""
-    # T^T as CSR: with the CSC view scipy would convert the larger A T instead (2 ms a step)
-    reduced = (transfer.T.tocsr() @ (matrix @ transfer)).tocsr()
+    reduced = matrix.reduced(transfer)
     unknown = np.diff(transfer.tocsc().indptr) > 0  # the rows whose columns T keeps
     free = free & unknown
     diagonal = reduced.diagonal()
     scale = float(diagonal[free].mean()) if free.any() else 1.0
-    reduced = (reduced + sp.diags(np.where(unknown, 0.0, scale))).tocsr()
-    reduced.sort_indices()
+    reduced.add_diagonal(np.where(unknown, 0.0, scale))
     reduced_rhs = np.where(free, transfer.T @ (rhs - matrix @ head), 0.0)
 
     def restore(solution):
@@ -215,7 +193,11 @@ def pressure(sim) -> None:
     rhs = np.where(free, -np.asarray(sim.source.rhs(inputs))[rows], 0.0)
     if s.compressibility > 0.0:
         shift = s.density * s.compressibility / s.dt**2
-        _shift_diagonal(matrix.indptr, matrix.indices, matrix.data, free, shift)
+        if matrix.gram is None:  # the shift where the entries are, as before the factoring
+            rest = matrix.rest
+            _shift_diagonal(rest.indptr, rest.indices, rest.data, free, shift)
+        else:
+            matrix.add_diagonal(np.where(free, shift, 0.0))
         rhs += np.where(free, shift * state.pressure[rows], 0.0)
     extrapolation = _transfer(sim, dirichlet, surface_map)
     if extrapolation is not None:

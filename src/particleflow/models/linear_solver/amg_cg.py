@@ -8,6 +8,7 @@ import pyamg
 
 from ...core.interfaces import LinearSolver, SolveInfo
 from ...core.params import Param
+from ...core.sparse import assembled
 from .vcycle import flatten, vcycle_cg
 
 
@@ -62,7 +63,9 @@ class AmgCG(LinearSolver):
     hierarchy built at one step still preconditions the next ones well: with ``reuse_steps`` = K
     it is rebuilt every K steps, and sooner when the iteration count grows past
     ``regrow_ratio`` times the count right after the last rebuild. Any SPD preconditioner leaves
-    the solution (to ``tolerance``) unchanged; only the iteration count moves.
+    the solution (to ``tolerance``) unchanged; only the iteration count moves. A
+    :class:`~particleflow.core.sparse.FactoredMatrix` is applied from its factors and formed
+    only when the hierarchy is rebuilt.
 
     ``cycle = "compiled"`` applies the hierarchy with this package's compiled CG and V-cycle
     (vcycle.py; the same cycle as pyamg's to round-off, and cheaper: docs/performance.md, "A
@@ -129,8 +132,8 @@ class AmgCG(LinearSolver):
     def solve(self, matrix, rhs, x0):
         start = time.perf_counter()
         rebuilt = self._needs_rebuild(matrix)
-        if rebuilt:
-            self._build(matrix)
+        if rebuilt:  # a factored matrix is formed only here
+            self._build(assembled(matrix))
         setup = time.perf_counter() - start
         if self.cycle == "compiled":
             x = np.array(x0, dtype=np.float64)
@@ -138,7 +141,7 @@ class AmgCG(LinearSolver):
                                    self.max_iterations)
         else:
             residuals = []
-            x, _ = pyamg.krylov.cg(matrix, rhs, x0=x0, tol=self.tolerance,
+            x, _ = pyamg.krylov.cg(assembled(matrix), rhs, x0=x0, tol=self.tolerance,
                                    maxiter=self.max_iterations,
                                    M=self._hierarchy.aspreconditioner(cycle="V"),
                                    residuals=residuals)

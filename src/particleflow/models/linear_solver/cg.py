@@ -13,6 +13,7 @@ import numpy as np
 
 from ...core.interfaces import LinearSolver, SolveInfo
 from ...core.params import Param
+from ...core.sparse import assembled
 
 
 #: the dot products are summed in this many fixed blocks, then the blocks in order: a sum
@@ -112,6 +113,7 @@ class CG(LinearSolver):
 
     def solve(self, matrix, rhs, x0):
         start = time.perf_counter()
+        matrix = assembled(matrix)
         rhs = np.ascontiguousarray(rhs, dtype=np.float64)
         x = np.array(x0, dtype=np.float64)
         inverse_diagonal = (1.0 / matrix.diagonal() if self.jacobi else np.ones(rhs.size))

@@ -6,6 +6,7 @@ import numpy as np
 import scipy.sparse.linalg as spla
 
 from ...core.interfaces import LinearSolver, SolveInfo
+from ...core.sparse import assembled
 
 
 class DirectSolver(LinearSolver):
@@ -14,6 +15,7 @@ class DirectSolver(LinearSolver):
 
     def solve(self, matrix, rhs, x0):
         start = time.perf_counter()
+        matrix = assembled(matrix)
         x = spla.spsolve(matrix.tocsc(), rhs)
         elapsed = time.perf_counter() - start
         norm_b = np.linalg.norm(rhs) or 1.0

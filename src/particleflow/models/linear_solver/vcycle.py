@@ -33,6 +33,7 @@ from typing import NamedTuple
 import numba as nb
 import numpy as np
 
+from ...core.sparse import FactoredMatrix, factored_product
 
 
 class FlatLevels(NamedTuple):
@@ -169,38 +170,24 @@ def vcycle(levels, rhs, out, x, b, work):
         out[i] = x[i]
 
 
-@nb.njit(cache=True)
-def _product(indptr, indices, data, x, y):
-    """y = A x for a CSR matrix given by its arrays; returns x . y."""
-    total = 0.0
-    for row in range(x.size):
-        s = 0.0
-        for k in range(indptr[row], indptr[row + 1]):
-            s += data[k] * x[indices[k]]
-        y[row] = s
-        total += x[row] * s
-    return total
-
-
 def vcycle_cg(matrix, rhs, x, levels: FlatLevels, tolerance: float,
               max_iterations: int) -> int:
     """Solve ``matrix @ x = rhs`` in place from the start x by CG preconditioned with one
     V-cycle of ``levels`` per iteration; stops when ||r|| <= tolerance ||rhs||. Returns the
-    iteration count. scipy's (non-negative) index arrays are viewed as unsigned, not copied."""
-    unsigned = np.uint32 if matrix.indices.dtype == np.int32 else np.uint64
-    return int(_vcycle_cg(matrix.indptr.view(unsigned), matrix.indices.view(unsigned),
-                          matrix.data.astype(np.float64, copy=False),
+    iteration count. ``matrix``: CSR or a :class:`FactoredMatrix`, applied from its factors."""
+    return int(_vcycle_cg(*FactoredMatrix.of(matrix).arrays(),
                           np.ascontiguousarray(rhs, dtype=np.float64), x, levels,
                           float(tolerance), int(max_iterations)))
 
 
 @nb.njit(cache=True)
-def _vcycle_cg(indptr, indices, data, rhs, x, levels, tolerance, max_iterations):
+def _vcycle_cg(g_indptr, g_indices, g_data, indptr, indices, data, diagonal, rhs, x, levels,
+               tolerance, max_iterations):
     n = rhs.size
     total = levels.vector_offset[-1]
     buffer_x, buffer_b, buffer_work = np.empty(total), np.empty(total), np.empty(total)
     residual, q, z = np.empty(n), np.empty(n), np.empty(n)
-    _product(indptr, indices, data, x, q)
+    factored_product(g_indptr, g_indices, g_data, indptr, indices, data, diagonal, x, q)
     for r in range(n):
         residual[r] = rhs[r] - q[r]
     target = tolerance * np.sqrt(np.dot(rhs, rhs))
@@ -210,7 +197,8 @@ def _vcycle_cg(indptr, indices, data, rhs, x, levels, tolerance, max_iterations)
     p = z.copy()
     rz = np.dot(residual, z)
     for iteration in range(1, max_iterations + 1):
-        pq = _product(indptr, indices, data, p, q)
+        pq = factored_product(g_indptr, g_indices, g_data, indptr, indices, data, diagonal, p,
+                              q)
         if pq <= 0.0:
             return iteration  # A is not positive definite along p: nothing more CG can do
         step = rz / pq

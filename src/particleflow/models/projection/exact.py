@@ -26,101 +26,59 @@ import scipy.sparse as sp
 from ...core.errors import CaseError
 from ...core.interfaces import Projection
 from ...core.params import Param
-from ...core.sparse import weighted_sum
+from ...core.sparse import FactoredMatrix
 from .laplacian import LaplacianProjection
 
 
 @nb.njit(cache=True)
-def _by_column(start, column, n):
-    """For each particle j, the entries of G that lie in its column (a counting sort)."""
-    count = np.zeros(n + 1, dtype=np.int64)
-    for e in range(column.size):
-        count[column[e] + 1] += 1
-    begin = np.cumsum(count)
-    fill = begin[:-1].copy()
-    entries = np.empty(column.size, dtype=np.int64)
-    owner = np.empty(column.size, dtype=np.int64)
-    for i in range(n):
-        for e in range(start[i], start[i + 1]):
-            entries[fill[column[e]]] = e
-            owner[e] = i
-            fill[column[e]] += 1
-    return begin, entries, owner
-
-
-@nb.njit(cache=True, parallel=True)
-def normal_matrix_loop(start, column, vector, begin, entries, owner, rows, row_of, dirichlet,
-                       chunks):
-    """CSR of G_f^T G_f over the pressure-carrying particles ``rows`` (in that order; ``row_of``
-    maps a particle to its row): A_jk = sum_i g_i(j) . g_i(k) over the fluid i whose gradient
-    involves both, Dirichlet columns left out (P = 0 there); a Dirichlet row holds only its
-    diagonal, 0 (the caller sets it). ``anchored[r]``: row r couples to a Dirichlet particle.
-
-    Two passes over the rows, in ``chunks`` with one marker array each (where column c sits
-    in the current row), so no row allocates: the first counts each row's columns, the second
-    fills the exact CSR and sorts each row."""
-    nrows = rows.size
-    target = np.empty(column.size, dtype=np.int64)  # the row of each entry's column, -1: P = 0
-    for f in nb.prange(column.size):
-        target[f] = -1 if dirichlet[column[f]] else row_of[column[f]]
-    size = np.zeros(nrows + 1, dtype=np.int64)
+def gram_rows_loop(start, column, vector, row_of, dirichlet, boundary, weight):
+    """U = weight G_f as CSR arrays (int32), one row per fluid particle and direction, its
+    columns the PPE rows (``row_of``) of the free carriers (a Dirichlet column is P = 0: left
+    out), so U^T U = weight^2 G_f^T G_f. Also the squared column norms of G_f (the diagonal of
+    G_f^T G_f) and ``anchored[r]``: row r is Dirichlet or shares a gradient row with a
+    Dirichlet particle (couples to it through G^T G). ``dirichlet`` by particle, ``boundary``
+    by row."""
+    n = start.size - 1
+    nrows = boundary.size
+    dim = vector.shape[1]
+    column_square = np.zeros(nrows)
     anchored = np.zeros(nrows, dtype=np.bool_)
-    for chunk in nb.prange(chunks):
-        seen = np.full(nrows, -1, dtype=np.int64)
-        for r in range(chunk * nrows // chunks, (chunk + 1) * nrows // chunks):
-            j = rows[r]
-            if dirichlet[j]:
-                size[r + 1] = 1
-                anchored[r] = True
-                continue
-            count = 0
-            for m in range(begin[j], begin[j + 1]):
-                i = owner[entries[m]]
-                for f in range(start[i], start[i + 1]):
-                    c = target[f]
-                    if c < 0:
-                        anchored[r] = True
-                    elif seen[c] != r:
-                        seen[c] = r
-                        count += 1
-            size[r + 1] = count
-    indptr = np.cumsum(size)
-    cols = np.empty(indptr[nrows], dtype=np.int64)
-    data = np.zeros(indptr[nrows])
-    for chunk in nb.prange(chunks):
-        slot_of = np.full(nrows, -1, dtype=np.int64)
-        for r in range(chunk * nrows // chunks, (chunk + 1) * nrows // chunks):
-            base = indptr[r]
-            j = rows[r]
-            if dirichlet[j]:
-                cols[base] = r
-                continue
-            used = 0
-            for m in range(begin[j], begin[j + 1]):
-                e = entries[m]
-                i = owner[e]
-                for f in range(start[i], start[i + 1]):
-                    c = target[f]
-                    if c < 0:
-                        continue
-                    value = 0.0
-                    for d in range(vector.shape[1]):
-                        value += vector[e, d] * vector[f, d]
-                    if slot_of[c] < 0:
-                        slot_of[c] = base + used
-                        cols[base + used] = c
-                        used += 1
-                    data[slot_of[c]] += value
-            for q in range(base, base + used):  # reset the markers, then sort the row
-                slot_of[cols[q]] = -1
-            for q in range(base + 1, base + used):
-                c, v = cols[q], data[q]
-                p = q - 1
-                while p >= base and cols[p] > c:
-                    cols[p + 1], data[p + 1] = cols[p], data[p]
-                    p -= 1
-                cols[p + 1], data[p + 1] = c, v
-    return indptr, cols, data, anchored
+    row_count, size = 0, 0
+    for i in range(n):
+        if start[i + 1] > start[i]:
+            kept, touches = 0, False
+            for e in range(start[i], start[i + 1]):
+                if dirichlet[column[e]]:
+                    touches = True
+                else:
+                    kept += 1
+            row_count += dim
+            size += dim * kept
+            if touches:
+                for e in range(start[i], start[i + 1]):
+                    if not dirichlet[column[e]]:
+                        anchored[row_of[column[e]]] = True
+    indptr = np.zeros(row_count + 1, dtype=np.int32)
+    indices = np.empty(size, dtype=np.int32)
+    data = np.empty(size)
+    row, fill = 0, 0
+    for i in range(n):
+        if start[i + 1] > start[i]:
+            for d in range(dim):
+                for e in range(start[i], start[i + 1]):
+                    j = column[e]
+                    if not dirichlet[j]:
+                        r = row_of[j]
+                        indices[fill] = r
+                        data[fill] = weight * vector[e, d]
+                        column_square[r] += vector[e, d] * vector[e, d]
+                        fill += 1
+                row += 1
+                indptr[row] = fill
+    for r in range(nrows):
+        if boundary[r]:
+            anchored[r] = True
+    return indptr, indices, data, column_square, anchored
 
 
 class ExactProjection(Projection):
@@ -170,25 +128,29 @@ class ExactProjection(Projection):
         return rows
 
     def matrix(self, sim, dirichlet):
+        """A as a :class:`FactoredMatrix`: U = sqrt(1 - epsilon) G_f, V = epsilon A_lap, the
+        Dirichlet rows' (1 - epsilon) share of the diagonal in d. Forming G^T G cost two thirds
+        of the assembly and more than applying it in the two or three CG iterations a step
+        takes (docs/performance.md); the hierarchy's rebuilds form it from U."""
         start, column, vector = self._gradient_rows(sim)
-        begin, entries, owner = _by_column(start, column, sim.state.count)
         rows = sim.pressure_particles
-        indptr, cols, data, anchored = normal_matrix_loop(
-            start, column, vector, begin, entries, owner, rows, sim.pressure_row, dirichlet,
-            8 * nb.get_num_threads())
         boundary = dirichlet[rows]
+        indptr, indices, data, column_square, anchored = gram_rows_loop(
+            start, column, vector, sim.pressure_row, dirichlet, boundary,
+            np.sqrt(1.0 - self.stabilisation))
         size = rows.size
-        matrix = sp.csr_matrix((data, cols, indptr), shape=(size, size))
-        diagonal = matrix.diagonal()
-        scale = float(diagonal[~boundary].mean()) if (~boundary).any() else 1.0
-        matrix.data[indptr[:-1][boundary]] = scale
+        gram = sp.csr_matrix((data, indices, indptr), shape=(indptr.size - 1, size))
+        scale = float(column_square[~boundary].mean()) if (~boundary).any() else 1.0
+        diagonal = np.where(boundary, (1.0 - self.stabilisation) * scale, 0.0)
         if self.stabilisation > 0.0:
             laplacian, laplacian_anchored = LaplacianProjection().matrix(sim, dirichlet)
-            matrix = weighted_sum(matrix, 1.0 - self.stabilisation, laplacian,
-                                  self.stabilisation)
+            rest = laplacian * self.stabilisation
             anchored |= laplacian_anchored
-        matrix.sort_indices()
-        return matrix, anchored
+        else:
+            rest = sp.csr_matrix((size, size))
+        if self.stabilisation >= 1.0:
+            gram = None
+        return FactoredMatrix(gram, rest, diagonal), anchored
 
     def divergence(self, sim, velocity, target):
         self._pair_weight(sim)
