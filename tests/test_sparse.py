@@ -35,10 +35,24 @@ def test_a_factored_matrix_is_the_matrix_it_stands_for(seed, density):
     formed = assembled(factored)
     assert sp.isspmatrix_csr(formed) and formed.has_sorted_indices
     assert np.allclose(formed.toarray(), expected, rtol=0, atol=1e-13 * scale)
-    transfer = sp.random(30, 30, density=0.1, format="csr", random_state=rng) + sp.identity(30)
-    reduced = factored.reduced(transfer.tocsr())
-    assert np.allclose(_formed(reduced), (transfer.T @ expected @ transfer),
-                       rtol=0, atol=1e-12 * np.abs(expected).max() * 4)
+    transfer = (sp.random(30, 30, density=0.1, format="csr", random_state=rng)
+                + sp.identity(30)).tocsr()
+    expected_reduced = transfer.T @ expected @ transfer
+    for plain in (False, True):  # composed with T, and a plain matrix reduced by products
+        reduced = (FactoredMatrix(None, sp.csr_matrix(expected)) if plain
+                   else factored).reduced(transfer)
+        assert (reduced.transfer is None) == plain
+        shift = rng.random(30)
+        reduced.add_diagonal(shift)
+        want = expected_reduced + np.diag(shift)
+        tolerance = 1e-12 * np.abs(want).max() * np.abs(x).sum()
+        assert np.allclose(reduced @ x, want @ x, rtol=0, atol=tolerance)
+        assert np.allclose(reduced.tocsr().toarray(), want, rtol=0, atol=tolerance)
+        assert np.allclose(reduced.diagonal(), np.diag(want), rtol=0, atol=tolerance)
+        y = np.empty(30)
+        total = factored_product(*reduced.arrays(), x, y)
+        assert np.allclose(y, want @ x, rtol=0, atol=tolerance)
+        assert np.isclose(total, x @ y, rtol=1e-12)
 
 
 @settings(max_examples=30, deadline=None)

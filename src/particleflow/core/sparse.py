@@ -15,12 +15,10 @@ import scipy.sparse as sp
 
 
 @nb.njit(cache=True)
-def factored_product(g_indptr, g_indices, g_data, r_indptr, r_indices, r_data, d, x, y):
-    """y = (U^T U + V + diag(d)) x from the arrays of U (gram) and V (rest); returns x . y.
-
-    V's rows first, each summed in its index order from d x: with no U and d = 0 this is the
-    plain CSR product to the bit. U^T (U x) is one pass over U's rows, each read twice while in
-    cache: its dot product with x, then scattered back."""
+def _inner_product(g_indptr, g_indices, g_data, r_indptr, r_indices, r_data, d, x, y):
+    """y = (U^T U + V + diag(d)) x. V's rows first, each summed in its index order from d x:
+    with no U and d = 0 this is the plain CSR product to the bit. U^T (U x) is one pass over
+    U's rows, each read twice while in cache: its dot product with x, then scattered back."""
     for row in range(x.size):
         s = d[row] * x[row]
         for k in range(r_indptr[row], r_indptr[row + 1]):
@@ -33,6 +31,31 @@ def factored_product(g_indptr, g_indices, g_data, r_indptr, r_indices, r_data, d
         if s != 0.0:
             for k in range(g_indptr[row], g_indptr[row + 1]):
                 y[g_indices[k]] += g_data[k] * s
+
+
+@nb.njit(cache=True)
+def factored_product(composed, t_indptr, t_indices, t_data, g_indptr, g_indices, g_data,
+                     r_indptr, r_indices, r_data, d, e, x, y):
+    """y = M x for the arrays of :meth:`FactoredMatrix.arrays`; returns x . y. Composed
+    (M = T^T A T + diag(e)): T x, A applied, then T^T's scatter."""
+    if composed:
+        inner = t_indptr.size - 1
+        w = np.zeros(inner)
+        for row in range(inner):
+            s = 0.0
+            for k in range(t_indptr[row], t_indptr[row + 1]):
+                s += t_data[k] * x[t_indices[k]]
+            w[row] = s
+        v = np.empty(inner)
+        _inner_product(g_indptr, g_indices, g_data, r_indptr, r_indices, r_data, d, w, v)
+        for c in range(x.size):
+            y[c] = e[c] * x[c]
+        for row in range(inner):
+            if v[row] != 0.0:
+                for k in range(t_indptr[row], t_indptr[row + 1]):
+                    y[t_indices[k]] += t_data[k] * v[row]
+    else:
+        _inner_product(g_indptr, g_indices, g_data, r_indptr, r_indices, r_data, d, x, y)
     total = 0.0
     for row in range(x.size):
         total += x[row] * y[row]
@@ -83,23 +106,33 @@ def _unsigned(array, unsigned):
 
 
 class FactoredMatrix:
-    """M = U^T U + V + diag(d), kept as its factors: a PPE matrix that is a Gram product (the
-    exact projection's G^T G) costs several times more to form than to apply, so CG applies it
-    from U, and the matrix is formed (``tocsr``) only where something needs its entries (an AMG
-    hierarchy's build, a direct solve). ``gram`` U: CSR (k, n) or None; ``rest`` V: CSR (n, n);
-    ``diagonal_part`` d: (n,)."""
+    """M = U^T U + V + diag(d), kept as its factors, or composed with a transfer T as
+    M = T^T (U^T U + V + diag(d)) T + diag(e): a PPE matrix that is a Gram product (the exact
+    projection's G^T G) and its Galerkin reduction by the wall and surface extrapolations cost
+    several times more to form than to apply, so CG applies them from U and T, and M is formed
+    (``tocsr``) only where something needs its entries (an AMG hierarchy's build, a direct
+    solve). ``gram`` U: CSR (k, n) or None; ``rest`` V: CSR (n, n); ``diagonal_part`` d: (n,);
+    ``transfer`` T: CSR (n, m) or None; ``outer_diagonal`` e: (m,)."""
 
-    def __init__(self, gram, rest, diagonal_part=None):
+    def __init__(self, gram, rest, diagonal_part=None, transfer=None, outer_diagonal=None):
         self.rest = sp.csr_matrix(rest)
-        self.shape = self.rest.shape
+        n = self.rest.shape[0]
         if gram is not None:
             gram = sp.csr_matrix(gram)
-            if gram.shape[1] != self.shape[1]:
-                raise ValueError(f"U has {gram.shape[1]} columns, V {self.shape[1]}")
+            if gram.shape[1] != n:
+                raise ValueError(f"U has {gram.shape[1]} columns, V {n}")
         self.gram = gram
-        n = self.shape[0]
         self.diagonal_part = (np.zeros(n) if diagonal_part is None
                               else np.asarray(diagonal_part, dtype=np.float64).copy())
+        if transfer is not None:
+            transfer = sp.csr_matrix(transfer)
+            if transfer.shape[0] != n:
+                raise ValueError(f"T has {transfer.shape[0]} rows, V {n}")
+        self.transfer = transfer
+        m = n if transfer is None else transfer.shape[1]
+        self.shape = (m, m)
+        self.outer_diagonal = (np.zeros(m) if outer_diagonal is None
+                               else np.asarray(outer_diagonal, dtype=np.float64).copy())
         self._assembled = None
 
     @classmethod
@@ -107,21 +140,32 @@ class FactoredMatrix:
         """``matrix`` itself when factored, else a CSR matrix as M = V."""
         return matrix if isinstance(matrix, cls) else cls(None, matrix)
 
-    def __matmul__(self, x):
-        x = np.asarray(x, dtype=np.float64)
+    def _inner(self, x):
         y = self.rest @ x + self.diagonal_part * x
         if self.gram is not None:
             y += self.gram.T @ (self.gram @ x)
         return y
 
+    def __matmul__(self, x):
+        x = np.asarray(x, dtype=np.float64)
+        if self.transfer is None:
+            return self._inner(x)
+        return self.transfer.T @ self._inner(self.transfer @ x) + self.outer_diagonal * x
+
     def diagonal(self) -> np.ndarray:
+        """M's diagonal (composed: from M formed, which costs what forming costs)."""
+        if self.transfer is not None:
+            return self.tocsr().diagonal()
         d = self.rest.diagonal() + self.diagonal_part
         if self.gram is not None:
             d += np.bincount(self.gram.indices, weights=self.gram.data**2, minlength=d.size)
         return d
 
     def add_diagonal(self, values) -> None:
-        self.diagonal_part = self.diagonal_part + values
+        if self.transfer is None:
+            self.diagonal_part = self.diagonal_part + values
+        else:
+            self.outer_diagonal = self.outer_diagonal + values
         self._assembled = None
 
     def tocsr(self) -> sp.csr_matrix:
@@ -130,7 +174,14 @@ class FactoredMatrix:
             matrix = self.rest.copy()
             if np.any(self.diagonal_part):
                 matrix = (matrix + sp.diags(self.diagonal_part)).tocsr()
-            if self.gram is not None:
+            if self.transfer is not None:
+                matrix = (self.transfer.T.tocsr() @ (matrix @ self.transfer)).tocsr()
+                if self.gram is not None:
+                    reduced_gram = (self.gram @ self.transfer).tocsr()
+                    matrix = (matrix + reduced_gram.T.tocsr() @ reduced_gram).tocsr()
+                if np.any(self.outer_diagonal):
+                    matrix = (matrix + sp.diags(self.outer_diagonal)).tocsr()
+            elif self.gram is not None:
                 matrix = (matrix + (self.gram.T.tocsr() @ self.gram)).tocsr()
             matrix.sort_indices()
             self._assembled = matrix
@@ -140,32 +191,40 @@ class FactoredMatrix:
         return self.tocsr().toarray()
 
     def arrays(self):
-        """(U's indptr, indices, data, V's indptr, indices, data, d) for the compiled loops,
+        """(composed, T's, U's and V's indptr, indices, data, d, e) for the compiled loops,
         every index array of one unsigned type (one compiled signature)."""
-        gram = self.gram if self.gram is not None else sp.csr_matrix((0, self.shape[1]))
-        big = max(gram.nnz, self.rest.nnz) >= 2**31
+        m = self.shape[0]
+        gram = self.gram if self.gram is not None else sp.csr_matrix((0, self.rest.shape[0]))
+        transfer = self.transfer if self.transfer is not None else sp.csr_matrix((0, m))
+        big = max(gram.nnz, self.rest.nnz, transfer.nnz) >= 2**31
         unsigned = np.uint64 if big else np.uint32
-        arrays = []
-        for m in (gram, self.rest):
-            arrays += [_unsigned(m.indptr, unsigned), _unsigned(m.indices, unsigned),
-                       m.data.astype(np.float64, copy=False)]
-        return (*arrays, self.diagonal_part)
+        arrays = [self.transfer is not None]
+        for matrix in (transfer, gram, self.rest):
+            arrays += [_unsigned(matrix.indptr, unsigned), _unsigned(matrix.indices, unsigned),
+                       matrix.data.astype(np.float64, copy=False)]
+        return (*arrays, self.diagonal_part, self.outer_diagonal)
 
     def unanchored(self, anchored) -> np.ndarray:
         """Rows that no chain of couplings links to an ``anchored`` row."""
-        g_indptr, g_indices, _, r_indptr, r_indices, _, _ = self.arrays()
+        if self.transfer is not None:
+            return FactoredMatrix(None, self.tocsr()).unanchored(anchored)
+        _, _, _, _, g_indptr, g_indices, _, r_indptr, r_indices, _, _, _ = self.arrays()
         return _unanchored(g_indptr, g_indices, r_indptr, r_indices,
                            np.asarray(anchored, dtype=np.bool_))
 
     def reduced(self, transfer) -> "FactoredMatrix":
-        """T^T M T, still factored: (U T)^T (U T) + T^T (V + diag d) T."""
+        """T^T M T: composed with T where M has a Gram factor (nothing formed); a plain matrix
+        is reduced by scipy's products, as before the factoring (to the bit)."""
+        if self.transfer is not None:  # not met in the pressure stage: formed, then reduced
+            return FactoredMatrix(None, self.tocsr()).reduced(transfer)
+        if self.gram is not None:
+            return FactoredMatrix(self.gram, self.rest, self.diagonal_part, transfer)
         rest = self.rest
         if np.any(self.diagonal_part):
             rest = (rest + sp.diags(self.diagonal_part)).tocsr()
         rest = (transfer.T.tocsr() @ (rest @ transfer)).tocsr()
         rest.sort_indices()
-        gram = None if self.gram is None else (self.gram @ transfer).tocsr()
-        return FactoredMatrix(gram, rest)
+        return FactoredMatrix(None, rest)
 
 
 def assembled(matrix) -> sp.csr_matrix:

@@ -121,9 +121,11 @@ def _reduce(matrix, rhs, free, transfer, head):
     rows keep their place as decoupled rows with P = 0 (same size and order every step: the
     AMG hierarchy is reused), and ``restore`` maps the solution back to every row."""
     reduced = matrix.reduced(transfer)
-    unknown = np.diff(transfer.tocsc().indptr) > 0  # the rows whose columns T keeps
+    unknown = np.bincount(transfer.indices, minlength=transfer.shape[1]) > 0  # T keeps them
     free = free & unknown
-    diagonal = reduced.diagonal()
+    # the decoupled rows' diagonal only sets their own scale: a composed reduction takes it
+    # from A's diagonal rather than form T^T A T for it
+    diagonal = matrix.diagonal() if reduced.transfer is not None else reduced.diagonal()
     scale = float(diagonal[free].mean()) if free.any() else 1.0
     reduced.add_diagonal(np.where(unknown, 0.0, scale))
     reduced_rhs = np.where(free, transfer.T @ (rhs - matrix @ head), 0.0)

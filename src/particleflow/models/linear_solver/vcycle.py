@@ -181,13 +181,15 @@ def vcycle_cg(matrix, rhs, x, levels: FlatLevels, tolerance: float,
 
 
 @nb.njit(cache=True)
-def _vcycle_cg(g_indptr, g_indices, g_data, indptr, indices, data, diagonal, rhs, x, levels,
-               tolerance, max_iterations):
+def _vcycle_cg(composed, t_indptr, t_indices, t_data, g_indptr, g_indices, g_data, indptr,
+               indices, data, diagonal, outer_diagonal, rhs, x, levels, tolerance,
+               max_iterations):
     n = rhs.size
     total = levels.vector_offset[-1]
     buffer_x, buffer_b, buffer_work = np.empty(total), np.empty(total), np.empty(total)
     residual, q, z = np.empty(n), np.empty(n), np.empty(n)
-    factored_product(g_indptr, g_indices, g_data, indptr, indices, data, diagonal, x, q)
+    factored_product(composed, t_indptr, t_indices, t_data, g_indptr, g_indices, g_data,
+                     indptr, indices, data, diagonal, outer_diagonal, x, q)
     for r in range(n):
         residual[r] = rhs[r] - q[r]
     target = tolerance * np.sqrt(np.dot(rhs, rhs))
@@ -197,8 +199,8 @@ def _vcycle_cg(g_indptr, g_indices, g_data, indptr, indices, data, diagonal, rhs
     p = z.copy()
     rz = np.dot(residual, z)
     for iteration in range(1, max_iterations + 1):
-        pq = factored_product(g_indptr, g_indices, g_data, indptr, indices, data, diagonal, p,
-                              q)
+        pq = factored_product(composed, t_indptr, t_indices, t_data, g_indptr, g_indices, g_data,
+                              indptr, indices, data, diagonal, outer_diagonal, p, q)
         if pq <= 0.0:
             return iteration  # A is not positive definite along p: nothing more CG can do
         step = rz / pq
