@@ -14,8 +14,14 @@ from cases import COARSE_TANK
 L0 = 0.02
 
 
+#: the layouts counted here: one pressure-carrying wall layer and two dummies, the Wendland
+#: pair's at 2.1 l0 (the default's wider gradient lays out more: tests/test_wall_layers.py,
+#: tests/test_plate_faces.py)
+ONE_WALL_LAYER = ['components.gradient.type="wendland-pair"', "components.boundary.pressure_layers=1"]
+
+
 def particles(overrides=()):
-    case = case_from_text(COARSE_TANK, list(overrides))
+    case = case_from_text(COARSE_TANK, ONE_WALL_LAYER + list(overrides))
     state = build_simulation(case).state
     return case, state.position, state.kind
 

@@ -65,8 +65,17 @@ def test_projection_system_is_well_formed_and_its_pressure_reduces_the_divergenc
     assert np.linalg.norm(after) < 0.9 * np.linalg.norm(before)
 
 
+def _unstabilised(surface: str = "zero"):
+    """The tiny dam break run with the default blend, the check made with epsilon = 0 (run
+    with epsilon = 0 the quintic pair's dam break blew up within six steps: the modes G hardly
+    sees take unbounded pressures, docs/validation.md)."""
+    sim = _dam_break_before_pressure({"type": "exact"}, surface=surface)
+    sim.projection.stabilisation = 0.0
+    return sim
+
+
 def test_exact_projection_without_stabilisation_leaves_no_divergence():
-    sim = _dam_break_before_pressure({"type": "exact", "stabilisation": 0.0})
+    sim = _unstabilised()
     sim.settings.clamp_negative_pressure = False  # the clamp would break the linear problem
     target = sim.carries & ~sim.state.surface
     before = sim.projection.divergence(sim, sim.state.velocity, target)
@@ -82,8 +91,7 @@ def test_exact_projection_with_the_extrapolated_surface_is_an_orthogonal_project
     # with the surface rows extrapolated (P = S P) the system is S^T A S: the corrected
     # velocity is orthogonal to the range of G S, so S^T D u = 0 at every unknown row (and D u
     # = 0 exactly at the rows no surface row leans on)
-    sim = _dam_break_before_pressure({"type": "exact", "stabilisation": 0.0},
-                                     surface="extrapolated")
+    sim = _unstabilised(surface="extrapolated")
     sim.settings.clamp_negative_pressure = False
     # the waterline wall particles take the surface's pressure like the fluid's surface
     surface = sim.state.surface & (sim.fluid | sim.waterline)
@@ -112,7 +120,11 @@ def test_exact_projection_over_corrects_no_mode_by_more_than_its_bound():
     epsilon = sim.projection.stabilisation
     mu = projection_spectrum(sim).eigenvalues
     assert mu.real.max() <= 1.0 / (1.0 - epsilon) + 1e-8 and mu.real.min() > -1e-8
-    assert np.abs(1.0 - mu).max() < 1.0
+    # a divergence pattern with mu = 0 is one the correction cannot touch (outside the range
+    # of G^T, where D u* = -G^T u* never lies in a tank at rest); every other one shrinks
+    seen = mu.real > 1e-8
+    assert seen.sum() > 0.9 * mu.size
+    assert np.abs(1.0 - mu[seen]).max() < 1.0
 
 
 def _alternation(projection: str) -> tuple[float, float]:
@@ -141,7 +153,7 @@ def test_violent_sloshing_pressure_does_not_alternate_with_the_exact_projection(
 def test_exact_projection_matrix_is_the_normal_matrix_of_the_gradient():
     import scipy.sparse as sp
 
-    sim = _dam_break_before_pressure({"type": "exact", "stabilisation": 0.0})
+    sim = _unstabilised()
     hood = sim.neighbourhood("gradient")
     g = sim.gradient.matrix(hood, sim.fluid, sim.carries)
     # the matrix rows are the operator the correction applies

@@ -26,9 +26,13 @@ def test_every_example_validates_and_builds(path):
 
 
 def test_the_paper_case_has_the_paper_particle_count():
+    # the paper: 14,312 particles, 12,338 of them water (its depth is 250 mm, ours 248 mm),
+    # with one wall layer and two dummy layers, as its preset lays them out
+    paper = build_simulation(load_case(EXAMPLES / "sloshing.toml", ["scheme.preset=paper"]))
+    assert paper.state.count == 14386 and int(paper.fluid.sum()) == 12400
+    # the defaults' 2.8 l0 gradient: two carrying layers and two dummies, the same water
     sim = build_simulation(load_case(EXAMPLES / "sloshing.toml"))
-    # the paper: 14,312 particles, 12,338 of them water (its depth is 250 mm, ours 248 mm)
-    assert sim.state.count == 14386 and int(sim.fluid.sum()) == 12400
+    assert sim.state.count == 15064 and int(sim.fluid.sum()) == 12400
 
 
 @pytest.fixture(scope="module")

@@ -55,11 +55,12 @@ def test_still_water_stays_calm_with_the_default_models(default_run):
 
 
 def test_the_wall_pressure_does_not_jump_in_still_water(default_run):
-    # measured: 0.02 Pa with the default walls; 33 Pa with Koshizuka's number-density dry test,
+    # measured: 0.02 Pa with the default walls; with Koshizuka's number-density dry test,
     # whose waterline wall particles flip between P = 0 and a PPE unknown while water presses
-    # on them (docs/validation.md, "Wet and dry walls")
+    # on them, 6.3 Pa (the quintic pair's default) and 33 Pa (the Wendland pair's at 2.1 l0;
+    # docs/validation.md, "Wet and dry walls")
     assert default_run[1] < 1.0
-    assert _run(["components.boundary.dry_test=number-density"])[1] > 10.0
+    assert _run(["components.boundary.dry_test=number-density"])[1] > 5.0
 
 
 def test_still_water_with_the_surface_at_the_particles_fails_the_calm_bound():

@@ -31,16 +31,17 @@ def _rows_left_of_the_tank(extra):
     return kinds[left], sim.carries[band][order][left], sim
 
 
-def test_one_pressure_layer_by_default_and_two_when_asked():
-    kinds, carries, _ = _rows_left_of_the_tank([])
-    assert kinds[0] == WALL and (kinds[1:] == DUMMY).all()
-    assert carries[0] and not carries[1:].any()
-    kinds2, carries2, _ = _rows_left_of_the_tank(["components.boundary.pressure_layers=2"])
-    assert (kinds2[:2] == WALL).all() and (kinds2[2:] == DUMMY).all()
-    assert carries2[:2].all() and not carries2[2:].any()
+def test_as_many_pressure_layers_as_the_gradient_reaches_by_default_and_one_when_asked():
+    kinds, carries, _ = _rows_left_of_the_tank([])  # quintic-pair at 2.8 l0: two
+    assert (kinds[:2] == WALL).all() and (kinds[2:] == DUMMY).all()
+    assert carries[:2].all() and not carries[2:].any()
+    kinds1, carries1, _ = _rows_left_of_the_tank(["components.boundary.pressure_layers=1"])
+    assert kinds1[0] == WALL and (kinds1[1:] == DUMMY).all()
+    assert carries1[0] and not carries1[1:].any()
     # behind the last carrying layer the dummies still fill a wall particle's number-density
-    # radius (2.1 l0: two layers), whatever the count of carrying layers
-    assert kinds.size == 3 and kinds2.size == 4
+    # radius (2.1 l0: two layers), and the fluid's 2.8 l0 gradient radius: four layers with
+    # two carrying, three with one (the dummies' pressure enters no gradient)
+    assert kinds.size == 4 and kinds1.size == 3
 
 
 def _carried_weight_next_to_the_wall(extra):
@@ -60,7 +61,8 @@ def _carried_weight_next_to_the_wall(extra):
 def test_two_layers_fill_the_quintic_pair_gradient_radius_next_to_the_wall():
     quintic = ["components.gradient.type=quintic-pair", "influence_radius.gradient=2.8"]
     # the tank is 0.5 l0 from the fluid's first column: carriers at 1 and 2 l0 are in reach
-    assert _carried_weight_next_to_the_wall(quintic) < 0.99
+    assert _carried_weight_next_to_the_wall(quintic + ["components.boundary.pressure_layers=1"]
+                                            ) < 0.99
     full = _carried_weight_next_to_the_wall(quintic + ["components.boundary.pressure_layers=2"])
     assert abs(full - 1.0) < 1e-9
 
@@ -77,14 +79,15 @@ def test_the_inner_layers_corners_carry_pressure_only_within_the_gradients_radiu
     quintic = ["components.gradient.type=quintic-pair", "components.boundary.pressure_layers=2"]
     assert _corner_kind(quintic) == DUMMY
     assert _corner_kind(quintic + ["influence_radius.gradient=2.9"]) == WALL
-    assert _corner_kind([]) == DUMMY  # one layer: the corner of the first is its own
+    assert _corner_kind(["components.boundary.pressure_layers=1"]) == DUMMY  # one layer
 
 
 def test_the_gradient_radius_follows_the_gradient_unless_the_case_gives_one():
     def radius(extra):
         return load_case(EXAMPLES / "sloshing_coarse.toml", TANK_20MM + extra
                          ).values["influence_radius"]["gradient"]
-    assert radius([]) == 2.1
+    assert radius([]) == 2.8  # the default gradient, quintic-pair
+    assert radius(["components.gradient.type=wendland-pair"]) == 2.1
     assert radius(["components.gradient.type=quintic-pair"]) == 2.8
     assert radius(["components.gradient.type=quintic-pair", "influence_radius.gradient=2.6"]) == 2.6
 

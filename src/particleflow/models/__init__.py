@@ -57,15 +57,18 @@ BUILTINS = (
 )
 
 #: What a case gets for a family it does not name: the best set measured (docs/validation.md,
-#: "Ranking the remedies"). Against the paper's (PAPER below): eq. 4's pair form with the
-#: weight that keeps compressed water stable, the number-density-then-vector surface test, and
-#: the exact projection, whose corrected velocity is divergence-free in the gradient's own
-#: discretisation (no step-to-step pressure alternation), with the projection's own divergence
-#: as the whole source (eq. 7's density term pumped noise into still water: 0.027 against
-#: 0.0018 m/s after 10 s at 8 mm), and the free surface half a spacing beyond its particles.
+#: "Ranking the remedies"). Against the paper's (PAPER below): eq. 4's pair form with a quintic
+#: weight at 2.8 l0, whose particle lattice does not shear out (still water at 0.0001 against
+#: 0.0104 m/s with the Wendland pair, the wall pressure within 10 % of linear theory), with as
+#: many pressure-carrying wall layers as that radius reaches (two); the
+#: number-density-then-vector surface test; and the exact projection, whose corrected velocity
+#: is divergence-free in the gradient's own discretisation (no step-to-step pressure
+#: alternation), with the projection's own divergence as the whole source (eq. 7's density
+#: term pumped noise into still water), and the free surface half a spacing beyond its
+#: particles.
 DEFAULTS = {
     "kernel": "nonsingular",
-    "gradient": "wendland-pair",
+    "gradient": "quintic-pair",
     "laplacian": "koshizuka",
     "divergence": "mps",
     "source": "divergence",

@@ -36,7 +36,7 @@ class WallDummyBoundary(Boundary):
         "dry_ratio": Param(0.97, "below this times n0 a wall particle is at the waterline "
                                  "('waterline') or dry ('number-density')",
                            low=0.0, high=1.0),
-        "pressure_layers": Param(1, "wall layers whose pressure the PPE solves for and the "
+        "pressure_layers": Param(0, "wall layers whose pressure the PPE solves for and the "
                                     "gradient uses, the rest being dummies; 0: as many as the "
                                     "gradient's radius reaches from the fluid next to the wall",
                                  kind=int, low=0, high=4),
