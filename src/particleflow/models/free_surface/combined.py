@@ -26,8 +26,9 @@ class CombinedSurface(FreeSurface):
 
     def detect(self, inputs):
         ratio = inputs.number_density / inputs.n0
-        doubtful = (ratio >= self.beta_low) & (ratio < self.beta_high)
-        norms = surface_vector_norms(inputs)
+        fluid = inputs.kind == FLUID
+        doubtful = (ratio >= self.beta_low) & (ratio < self.beta_high) & fluid
+        norms = surface_vector_norms(inputs, doubtful)
         surface = (ratio < self.beta_low) | (doubtful &
                                              (norms > self.alpha_ratio * inputs.reference_vector_norm))
-        return surface & (inputs.kind == FLUID)
+        return surface & fluid

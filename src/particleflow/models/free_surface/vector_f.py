@@ -16,15 +16,16 @@ def away_from_neighbour(field, i, j, r2, weight):
     return -(weight / np.sqrt(r2))
 
 
-def surface_vector_norms(inputs):
+def surface_vector_norms(inputs, target):
     """|F_i| with F_i = D/n0 sum_j (r_i - r_j)/|r_i - r_j| w(|r_ij|) over every neighbour
-    (eq. 8)."""
+    (eq. 8), for the particles in the boolean mask `target` (zero elsewhere: a test that needs
+    F only for a band of doubtful particles pays only for those)."""
     position = inputs.position
     everyone = np.ones(position.shape[0], dtype=np.bool_)
     vector = np.empty_like(position)
     specialise(vector_pair_sum, inputs.kernel.weight, coefficient=away_from_neighbour,
                component=along_pair)(
-        position, position, inputs.neighbors.indptr, inputs.neighbors.indices, everyone,
+        position, position, inputs.neighbors.indptr, inputs.neighbors.indices, target,
         everyone, inputs.re, 1.0, vector)
     return position.shape[1] / inputs.n0 * np.sqrt((vector * vector).sum(axis=1))
 
@@ -37,5 +38,6 @@ class VectorFSurface(FreeSurface):
     params = {"alpha_ratio": Param(0.9, "alpha / |F0|", low=0.0, low_open=True)}
 
     def detect(self, inputs):
-        norms = surface_vector_norms(inputs)
-        return (norms > self.alpha_ratio * inputs.reference_vector_norm) & (inputs.kind == FLUID)
+        fluid = inputs.kind == FLUID
+        norms = surface_vector_norms(inputs, fluid)
+        return (norms > self.alpha_ratio * inputs.reference_vector_norm) & fluid
