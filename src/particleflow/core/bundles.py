@@ -61,6 +61,9 @@ class SurfaceInputs:
     n0: float
     kernel: Kernel
     reference_vector_norm: float  # |F0| of a particle at a flat free surface of the lattice
+    #: (N,) bool: the fluid particles on the surface at the last step (None: no history); a
+    #: test with hysteresis keeps them there on a looser criterion
+    previous: np.ndarray | None = None
 
 
 @dataclass

@@ -78,7 +78,8 @@ def surface(sim) -> None:
     state = sim.state
     inputs = SurfaceInputs(state.position, state.number_density, sim.neighbors, state.kind,
                            sim.settings.radii["number_density"], sim.n0["number_density"],
-                           sim.kernel, sim.surface_vector_norm)
+                           sim.kernel, sim.surface_vector_norm,
+                           state.surface & sim.fluid if state.surface is not None else None)
     fluid_surface = np.asarray(sim.free_surface.detect(inputs), dtype=np.bool_) & sim.fluid
     radii = sim.settings.radii
     reach = max(radii["gradient"], radii["laplacian"])

@@ -1,0 +1,83 @@
+"""The combined surface test's hysteresis: a particle at a threshold keeps its last flag."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from particleflow.core.bundles import SurfaceInputs
+from particleflow.core.lattice import reference_number_density, surface_vector_norm
+from particleflow.core.loops import number_density
+from particleflow.core.state import FLUID
+from particleflow.testing import component, find_neighbors, interior, lattice
+
+SPACING = 0.01
+
+
+def _block():
+    """A 14 x 14 block of fluid in empty space, its number density and bundle."""
+    kernel = component("kernel", "nonsingular")
+    points = lattice(14, SPACING)
+    kind = np.full(len(points), FLUID, dtype=np.int8)
+    re = 2.1 * SPACING
+    neighbors = find_neighbors(points, re)
+    n0 = reference_number_density(kernel, 2, SPACING, re)
+    density = number_density(points, neighbors, re, kernel)
+    return SurfaceInputs(points, density, neighbors, kind, re, n0, kernel,
+                         surface_vector_norm(kernel, 2, SPACING, re))
+
+
+def _test(hysteresis):
+    return component("free_surface", "combined", hysteresis=hysteresis)
+
+
+def test_no_history_or_no_margin_is_the_plain_test():
+    inputs = _block()
+    plain = np.asarray(_test(0.0).detect(inputs))
+    assert np.array_equal(np.asarray(_test(0.1).detect(inputs)), plain)  # previous is None
+    with_history = dataclasses.replace(inputs, previous=~plain)
+    assert np.array_equal(np.asarray(_test(0.0).detect(with_history)), plain)
+
+
+@pytest.mark.parametrize("hysteresis", [0.02, 0.05, 0.1])
+def test_turning_is_stricter_than_staying(hysteresis):
+    inputs = _block()
+    plain = np.asarray(_test(0.0).detect(inputs))
+    none_before = dataclasses.replace(inputs, previous=np.zeros_like(plain))
+    all_before = dataclasses.replace(inputs, previous=np.ones_like(plain))
+    turning = np.asarray(_test(hysteresis).detect(none_before))
+    staying = np.asarray(_test(hysteresis).detect(all_before))
+    assert np.all(turning <= plain) and np.all(plain <= staying)
+    top = np.isclose(inputs.position[:, 1], inputs.position[:, 1].max())
+    assert turning[top].all()  # a real surface turns surface at once
+    assert not staying[interior(inputs.position, SPACING, inputs.re)].any()
+
+
+def test_a_particle_swinging_across_a_threshold_flips_once():
+    inputs = _block()
+    inside = np.flatnonzero(interior(inputs.position, SPACING, inputs.re))[0]
+    beta_low = 0.8
+    flags = {}
+    for margin in (0.0, 0.05):
+        model, previous, history = _test(margin), np.zeros(len(inputs.position), bool), []
+        for step in range(12):
+            density = inputs.number_density.copy()
+            # n*/n0 drops well below beta_low, then swings 1 % about it (its F stays that of
+            # a full neighbourhood, so n* alone decides)
+            swing = 0.99 if step % 2 == 0 else 1.01
+            density[inside] = inputs.n0 * beta_low * (0.9 if step == 0 else swing)
+            now = dataclasses.replace(inputs, number_density=density, previous=previous)
+            previous = np.asarray(model.detect(now))
+            history.append(bool(previous[inside]))
+        flags[margin] = history
+    assert flags[0.0] == [True, False] * 6  # the plain test turns it back every step
+    assert flags[0.05] == [True] * 12  # with hysteresis it turns once and stays
+
+
+def test_a_margin_that_would_hide_a_flat_surface_is_refused():
+    from particleflow.core.errors import CaseError
+
+    with pytest.raises(CaseError, match="hysteresis"):
+        _test(0.12)  # alpha_ratio 0.9 x 1.12 > 1: |F| of a flat surface never passes
