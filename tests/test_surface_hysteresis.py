@@ -81,3 +81,29 @@ def test_a_margin_that_would_hide_a_flat_surface_is_refused():
 
     with pytest.raises(CaseError, match="hysteresis"):
         _test(0.12)  # alpha_ratio 0.9 x 1.12 > 1: |F| of a flat surface never passes
+
+
+def test_a_resumed_run_keeps_the_flags_history(tmp_path):
+    # the test reads the last step's flags: a checkpoint must carry them, or a resumed run
+    # would start from no history and part from the uninterrupted one
+    from cases import TINY_DAM_BREAK
+    from particleflow.io.runner import resume_run, run_case
+    from particleflow.study.spec import case_with_overrides
+
+    # interrupted at 0.05 s, in the collapse, where flags sit in the margin (at 0.02 s a
+    # resume with the history lost still matched)
+    setting = {"components.free_surface": {"type": "combined", "hysteresis": 0.1},
+               "time.end": 0.05, "output.plots": False, "output.checkpoint_every": 0.025}
+    whole = tmp_path / "whole"
+    run_case(case_with_overrides(TINY_DAM_BREAK, "<tiny>", {**setting, "time.end": 0.1}), whole,
+             progress=False)
+    folder = tmp_path / "run"
+    run_case(case_with_overrides(TINY_DAM_BREAK, "<tiny>", setting), folder, progress=False)
+    resume_run(folder, progress=False, overrides=["time.end=0.1"])
+    assert (folder / "probes.csv").read_bytes() == (whole / "probes.csv").read_bytes()
+    plain = tmp_path / "plain"
+    run_case(case_with_overrides(TINY_DAM_BREAK, "<tiny>",
+                                 {**setting, "time.end": 0.1,
+                                  "components.free_surface": {"type": "combined"}}),
+             plain, progress=False)
+    assert (plain / "probes.csv").read_bytes() != (whole / "probes.csv").read_bytes()
