@@ -1,6 +1,6 @@
 """The first sloshing mode against linear theory (issue 3): a tilted release at 20 mm.
 
-About 25 s on two cores (4,800 steps of 480 water particles); marked ``slow`` so that a quick
+About 25-40 s on two cores (4,800 steps of 480 water particles); marked ``slow`` so that a quick
 loop can skip it with ``-m "not slow"``; the default suite runs it.
 """
 
@@ -35,4 +35,6 @@ def test_first_mode_frequency_is_within_5_percent_of_linear_theory(tmp_path):
     run_case(case, tmp_path, progress=False)
     measured, crossings = measured_frequency(read_probes(tmp_path), width, depth)
     assert crossings >= 6  # about three periods after the start-up
-    assert measured == pytest.approx(linear_frequency(width, depth), rel=0.05)
+    # the default quintic pair: 1.012 of linear theory here (the Wendland pair, the default
+    # until 2026-12-17, 1.017-1.028: docs/validation.md, "Natural frequency")
+    assert measured == pytest.approx(linear_frequency(width, depth), rel=0.02)

@@ -27,8 +27,8 @@ def main(argv=None) -> int:
     parser.add_argument("--end", type=float, default=6.0)
     parser.add_argument("--width", type=float, default=0.8)
     parser.add_argument("--depth", type=float, default=0.24)
-    parser.add_argument("--gradient", default="wendland-pair")
-    parser.add_argument("--free-surface", default="combined")
+    parser.add_argument("--gradient", default=None, help="the package default unless named")
+    parser.add_argument("--free-surface", default=None, help="the package default unless named")
     parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE")
     args = parser.parse_args(argv)
     text = tilted_release_text(args.spacing, args.dt, args.tilt, args.end, args.width,

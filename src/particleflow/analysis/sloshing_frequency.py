@@ -54,8 +54,13 @@ def linear_frequency(width: float, depth: float, gravity: float = GRAVITY) -> fl
 
 def tilted_release_text(spacing: float, dt: float, tilt_degrees: float, end: float,
                         width: float = 0.8, depth: float = 0.24, height: float = 0.5,
-                        gradient: str = "wendland-pair", free_surface: str = "combined") -> str:
-    """A case file of the release; lengths must be whole numbers of ``spacing``."""
+                        gradient: str | None = None, free_surface: str | None = None) -> str:
+    """A case file of the release; lengths must be whole numbers of ``spacing``. The gradient
+    and the surface test are the package defaults unless named."""
+    from ..models import DEFAULTS
+
+    gradient = gradient or DEFAULTS["gradient"]
+    free_surface = free_surface or DEFAULTS["free_surface"]
     tilt = np.radians(tilt_degrees)
     return CASE.format(spacing=spacing, gx=GRAVITY * np.sin(tilt), gy=-GRAVITY * np.cos(tilt),
                        dt=dt, end=end, width=width, height=height, depth=depth, x=0.5 * spacing,
