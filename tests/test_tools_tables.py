@@ -72,3 +72,15 @@ def test_fraction_table_takes_the_reference_from_another_table(tmp_path, capsys)
     assert lines[2] == "| narrow | 1200 | 0.40 |"
     assert lines[3] == "| wide | - | - |"
     assert lines[4] == "| self | 3000 | 1.00 |"
+
+
+def test_the_alternation_index_sees_a_see_saw_and_not_a_trend():
+    import numpy as np
+
+    from particleflow.analysis.run_metrics import alternation
+
+    steps = np.arange(50.0)
+    assert np.allclose(alternation(3.0 * steps + 7.0), 0.0)  # a ramp does not alternate
+    see_saw = 100.0 + 5.0 * (-1.0) ** steps
+    assert alternation(see_saw).shape == (48,)
+    assert np.allclose(alternation(see_saw), 10.0)  # |+-5 - (-+5)| about the trend

@@ -18,6 +18,7 @@ import argparse
 
 import numpy as np
 
+from particleflow.analysis.run_metrics import alternation as alternation_index
 from particleflow.core.state import WALL
 from particleflow.io.case_file import build_simulation, load_case
 from particleflow.io.checkpoint import read_checkpoint, restore_checkpoint
@@ -92,7 +93,7 @@ def main(argv=None) -> int:
         series = np.array(series)
         if series.size < 3 or not layers[name].any():
             continue
-        alternation = np.abs(series[1:-1] - 0.5 * (series[:-2] + series[2:]))
+        alternation = alternation_index(series)
         print(f"| {name} | {series.mean():.1f} | {alternation.mean():.1f} | "
               f"{alternation.max():.1f} |")
     return 0

@@ -27,7 +27,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from particleflow.analysis.run_metrics import moving_mean
+from particleflow.analysis.run_metrics import alternation as alternation_index, moving_mean
 from particleflow.io.probe_table import read_probes
 from particleflow.io.run_folder import RunFolder
 
@@ -149,7 +149,7 @@ def alternation(args) -> None:
         q = p[(t > start) & (t <= start + args.window)]
         if q.size < 3:
             continue
-        odd = np.abs(q[1:-1] - 0.5 * (q[:-2] + q[2:])).mean()
+        odd = alternation_index(q).mean()
         print(f"| {start:.1f}-{start + args.window:.1f} | {q.mean():.0f} | {odd:.0f} |")
 
 

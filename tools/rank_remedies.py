@@ -34,6 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
+from particleflow.analysis.run_metrics import alternation
 from particleflow.analysis.sloshing_frequency import (linear_frequency, measured_frequency,
                                                       tilted_release_text)
 from particleflow.core.errors import SimulationError
@@ -87,7 +88,7 @@ def violent(sets):
     if failed:
         return failed
     p1 = np.array(values[-250:])
-    return f"{np.abs(p1[1:-1] - 0.5 * (p1[:-2] + p1[2:])).mean() / p1.mean():.3f}"
+    return f"{alternation(p1).mean() / p1.mean():.3f}"
 
 
 def hydrostatic(sets):

@@ -24,6 +24,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from rank_remedies import EXAMPLES, QUIET, VIOLENT  # noqa: E402  (the ranking's own case)
 
+from particleflow.analysis.run_metrics import alternation as alternation_index  # noqa: E402
 from particleflow.io.case_file import build_simulation, load_case  # noqa: E402
 from particleflow.scheme.simulation import single_threaded_blas  # noqa: E402
 
@@ -46,15 +47,14 @@ def main(argv=None) -> int:
             wall_turns.append(int(turned[~sim.fluid].sum()))
             previous = sim.state.surface.copy()
     times, p1 = np.array(times), np.array(p1)
-    alternation = np.abs(p1[1:-1] - 0.5 * (p1[:-2] + p1[2:]))
+    alternation = alternation_index(p1)
     middle = times[1:-1]
     cells = []
     for start in np.arange(1.0, times[-1] - 1e-9, 0.5):
         inside = (middle > start) & (middle <= start + 0.5)
         mean = p1[1:-1][inside].mean()
         cells.append(f"{start:.1f}-{start + 0.5:.1f} s: {alternation[inside].mean() / mean:.3f}")
-    last = p1[-250:]
-    tail = np.abs(last[1:-1] - 0.5 * (last[:-2] + last[2:])).mean() / last.mean()
+    tail = alternation_index(p1[-250:]).mean() / p1[-250:].mean()
     late = times > 1.0
     print("alternation / mean P1 per half second: " + ", ".join(cells))
     print(f"the ranking's window (last 250 steps): {tail:.3f}")

@@ -15,6 +15,13 @@ import numpy as np
 from ..io.run_folder import RunFolder
 
 
+def alternation(values) -> np.ndarray:
+    """|P_k - (P_k-1 + P_k+1)/2| at every inner sample of a series: the step-to-step
+    alternation index of docs/validation.md (zero for any series linear in k)."""
+    values = np.asarray(values, dtype=np.float64)
+    return np.abs(values[1:-1] - 0.5 * (values[:-2] + values[2:]))
+
+
 def moving_mean(time: np.ndarray, values: np.ndarray, seconds: float) -> np.ndarray:
     """``values`` averaged over a centred window of ``seconds`` (0 or one sample: unchanged)."""
     if seconds <= 0.0 or values.size < 2:

@@ -78,8 +78,7 @@ def surface(sim) -> None:
     state = sim.state
     inputs = SurfaceInputs(state.position, state.number_density, sim.neighbors, state.kind,
                            sim.settings.radii["number_density"], sim.n0["number_density"],
-                           sim.kernel, sim.surface_vector_norm,
-                           state.surface & sim.fluid if state.surface is not None else None)
+                           sim.kernel, sim.surface_vector_norm, state.surface & sim.fluid)
     fluid_surface = np.asarray(sim.free_surface.detect(inputs), dtype=np.bool_) & sim.fluid
     radii = sim.settings.radii
     reach = max(radii["gradient"], radii["laplacian"])

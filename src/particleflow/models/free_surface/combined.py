@@ -52,7 +52,8 @@ class CombinedSurface(FreeSurface):
         def test(sign):
             low, high = self.beta_low * (1.0 + sign * margin), self.beta_high * (1.0 + sign * margin)
             band = (ratio >= low) & (ratio < high)
-            return (ratio < low) | (band & (norms > self.alpha_ratio * (1.0 - sign * margin) * reference))
+            alpha = self.alpha_ratio * (1.0 - sign * margin)
+            return (ratio < low) | (band & (norms > alpha * reference))
 
         if previous is None:
             return test(0.0) & fluid
