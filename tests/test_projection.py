@@ -20,12 +20,14 @@ VIOLENT = ["case.spacing=0.02", "geometry.tank.height=0.5", "geometry.tank.fill_
            "time.dt=1e-3", "time.end=3.0", "motion.amplitude=0.04", "output.progress_every=0"]
 
 
-def _dam_break_before_pressure(projection: dict, steps: int = 60, surface: str = "zero"):
+def _dam_break_before_pressure(projection: dict, steps: int = 60, surface: str = "zero",
+                               solver: str = "amg-cg"):
     """The tiny dam break just before a pressure stage; the surface rows are Dirichlet rows
     (``zero``) unless ``surface`` names another surface pressure model."""
     table = ", ".join(f"{k} = {v!r}".replace("'", '"') for k, v in projection.items())
     case = case_from_text(TINY_DAM_BREAK, [f"components.projection={{ {table} }}",
-                                           f"components.surface_pressure.type={surface}"])
+                                           f"components.surface_pressure.type={surface}",
+                                           f"components.linear_solver.type={solver}"])
     sim = build_simulation(case)
     with single_threaded_blas():
         for _ in range(steps):
@@ -68,8 +70,10 @@ def test_projection_system_is_well_formed_and_its_pressure_reduces_the_divergenc
 def _unstabilised(surface: str = "zero"):
     """The tiny dam break run with the default blend, the check made with epsilon = 0 (run
     with epsilon = 0 the quintic pair's dam break blew up within six steps: the modes G hardly
-    sees take unbounded pressures, docs/validation.md)."""
-    sim = _dam_break_before_pressure({"type": "exact"}, surface=surface)
+    sees take unbounded pressures, docs/validation.md). Solved directly: with those modes the
+    system is so ill-conditioned that CG may stop at 5 % of its residual after 500 iterations
+    (it did with surface hysteresis), and the checks are of the algebra, not the solver."""
+    sim = _dam_break_before_pressure({"type": "exact"}, surface=surface, solver="direct")
     sim.projection.stabilisation = 0.0
     return sim
 

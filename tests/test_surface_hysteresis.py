@@ -42,17 +42,32 @@ def test_no_history_or_no_margin_is_the_plain_test():
 
 
 @pytest.mark.parametrize("hysteresis", [0.02, 0.05, 0.1])
-def test_turning_is_stricter_than_staying(hysteresis):
+def test_turning_is_the_plain_test_and_staying_is_looser(hysteresis):
     inputs = _block()
     plain = np.asarray(_test(0.0).detect(inputs))
     none_before = dataclasses.replace(inputs, previous=np.zeros_like(plain))
     all_before = dataclasses.replace(inputs, previous=np.ones_like(plain))
     turning = np.asarray(_test(hysteresis).detect(none_before))
     staying = np.asarray(_test(hysteresis).detect(all_before))
-    assert np.all(turning <= plain) and np.all(plain <= staying)
-    top = np.isclose(inputs.position[:, 1], inputs.position[:, 1].max())
-    assert turning[top].all()  # a real surface turns surface at once
+    assert np.array_equal(turning, plain) and np.all(plain <= staying)
     assert not staying[interior(inputs.position, SPACING, inputs.re)].any()
+
+
+def test_the_top_particle_at_a_wall_turns_surface():
+    # n*/n0 = 0.75 and |F| = 0.83 |F0| there: a margin on turning (beta_low (1 - h) = 0.72,
+    # alpha (1 + h) = 0.99 at h = 0.1, the first form of the hysteresis) never turned it
+    from cases import EXAMPLES
+    from particleflow.io.case_file import build_simulation, load_case
+    from particleflow.scheme import stages
+
+    sim = build_simulation(load_case(EXAMPLES / "hydrostatic.toml", ["output.progress_every=0"]))
+    assert sim.free_surface.hysteresis > 0.0 and not sim.state.surface.any()
+    height = sim.state.position[sim.fluid, 1].max()
+    top = sim.fluid & np.isclose(sim.state.position[:, 1], height)
+    for _ in range(2):  # from no surface, then from its own flags
+        for stage in (stages.neighbors, stages.density, stages.surface):
+            stage(sim)
+        assert np.array_equal(sim.state.surface & sim.fluid, top)
 
 
 def test_a_particle_swinging_across_a_threshold_flips_once():
@@ -76,13 +91,6 @@ def test_a_particle_swinging_across_a_threshold_flips_once():
     assert flags[0.05] == [True] * 12  # with hysteresis it turns once and stays
 
 
-def test_a_margin_that_would_hide_a_flat_surface_is_refused():
-    from particleflow.core.errors import CaseError
-
-    with pytest.raises(CaseError, match="hysteresis"):
-        _test(0.12)  # alpha_ratio 0.9 x 1.12 > 1: |F| of a flat surface never passes
-
-
 def test_a_resumed_run_keeps_the_flags_history(tmp_path):
     # the test reads the last step's flags: a checkpoint must carry them, or a resumed run
     # would start from no history and part from the uninterrupted one
@@ -104,6 +112,7 @@ def test_a_resumed_run_keeps_the_flags_history(tmp_path):
     plain = tmp_path / "plain"
     run_case(case_with_overrides(TINY_DAM_BREAK, "<tiny>",
                                  {**setting, "time.end": 0.1,
-                                  "components.free_surface": {"type": "combined"}}),
+                                  "components.free_surface": {"type": "combined",
+                                                              "hysteresis": 0.0}}),
              plain, progress=False)
     assert (plain / "probes.csv").read_bytes() != (whole / "probes.csv").read_bytes()

@@ -61,7 +61,9 @@ BUILTINS = (
 #: weight at 2.8 l0, whose particle lattice does not shear out (still water at 0.0001 against
 #: 0.0104 m/s with the Wendland pair, the wall pressure within 10 % of linear theory), with as
 #: many pressure-carrying wall layers as that radius reaches (two); the
-#: number-density-then-vector surface test; and the exact projection, whose corrected velocity
+#: number-density-then-vector surface test, a surface particle staying surface on thresholds
+#: 10 % looser (fewer flags that turn back each step in the violent stage); and the exact
+#: projection, whose corrected velocity
 #: is divergence-free in the gradient's own discretisation (no step-to-step pressure
 #: alternation), with the projection's own divergence as the whole source (eq. 7's density
 #: term pumped noise into still water), and the free surface half a spacing beyond its

@@ -11,10 +11,12 @@ from .vector_f import surface_vector_norms
 class CombinedSurface(FreeSurface):
     """n* < beta_low n0: surface; n* >= beta_high n0: inside; in between: |F| > alpha_ratio |F0|.
 
-    With ``hysteresis`` = h > 0 a particle turns surface only on the stricter thresholds
-    beta (1 - h), alpha (1 + h) and stays surface while it passes the looser beta (1 + h),
-    alpha (1 - h): a particle standing at a threshold no longer turns surface and back from
-    one step to the next."""
+    With ``hysteresis`` = h > 0 (0.1 by default) a particle turns surface on the plain test and
+    stays surface while it passes the looser thresholds beta (1 + h), alpha (1 - h): one standing
+    at a threshold no longer turns surface and back from one step to the next (in the violent
+    stage 1.2 fluid flags a step turned with h = 0). Turning is never stricter than the plain
+    test: a margin there (tried first) missed the top particle at a wall, whose n*/n0 = 0.75
+    and |F| = 0.83 |F0| pass the plain test only. h = 0 is the plain test."""
 
     name = "combined"
     reference = "Zhang, Tang & Wan (MLParticle-SJTU): PND test with the vector-F test of eq. 8-9"
@@ -22,7 +24,7 @@ class CombinedSurface(FreeSurface):
         "beta_low": Param(0.8, "below this n*/n0 a particle is on the surface", low=0.0, high=1.0),
         "beta_high": Param(0.97, "at or above this n*/n0 a particle is inside", low=0.0, high=1.0),
         "alpha_ratio": Param(0.9, "alpha / |F0| for the doubtful band", low=0.0, low_open=True),
-        "hysteresis": Param(0.0, "relative margin between turning surface and staying surface",
+        "hysteresis": Param(0.1, "relative margin by which a surface particle stays surface",
                             low=0.0, high=0.5),
     }
 
@@ -32,29 +34,22 @@ class CombinedSurface(FreeSurface):
         if self.beta_low > self.beta_high:
             raise CaseError("components.free_surface.beta_low",
                             f"{self.beta_low} must not exceed beta_high = {self.beta_high}")
-        if self.alpha_ratio * (1.0 + self.hysteresis) >= 1.0:
-            raise CaseError("components.free_surface.hysteresis",
-                            f"alpha_ratio (1 + hysteresis) = "
-                            f"{self.alpha_ratio * (1.0 + self.hysteresis):.3g} must stay below 1: "
-                            "a flat free surface (|F| = |F0|) would never turn surface")
 
     def detect(self, inputs):
         ratio = inputs.number_density / inputs.n0
         fluid = inputs.kind == FLUID
         previous = inputs.previous if self.hysteresis > 0.0 else None
         margin = self.hysteresis if previous is not None else 0.0
-        # the loosest thresholds bound the band where F is needed
-        doubtful = (ratio >= self.beta_low * (1.0 - margin)) \
-            & (ratio < self.beta_high * (1.0 + margin)) & fluid
+        # the staying thresholds bound the band where F is needed
+        doubtful = (ratio >= self.beta_low) & (ratio < self.beta_high * (1.0 + margin)) & fluid
         norms = surface_vector_norms(inputs, doubtful)
         reference = inputs.reference_vector_norm
 
-        def test(sign):
-            low, high = self.beta_low * (1.0 + sign * margin), self.beta_high * (1.0 + sign * margin)
+        def test(margin):
+            low, high = self.beta_low * (1.0 + margin), self.beta_high * (1.0 + margin)
             band = (ratio >= low) & (ratio < high)
-            alpha = self.alpha_ratio * (1.0 - sign * margin)
-            return (ratio < low) | (band & (norms > alpha * reference))
+            return (ratio < low) | (band & (norms > self.alpha_ratio * (1.0 - margin) * reference))
 
         if previous is None:
             return test(0.0) & fluid
-        return (test(-1.0) | (test(1.0) & np.asarray(previous, dtype=np.bool_))) & fluid
+        return (test(0.0) | (test(margin) & np.asarray(previous, dtype=np.bool_))) & fluid
