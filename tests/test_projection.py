@@ -171,3 +171,26 @@ def test_exact_projection_matrix_is_the_normal_matrix_of_the_gradient():
     expected = (g_free.T @ g_free).toarray()
     assert np.allclose(matrix[free][:, free].toarray(), expected, rtol=0, atol=1e-10 * expected.max())
     assert sp.isspmatrix_csr(matrix)
+
+
+def test_the_hierarchy_built_from_the_laplacian_ppe_gives_the_same_pressure():
+    # the exact projection's PPE offers its Laplacian part as the sparse matrix to build the
+    # AMG hierarchy from: CG takes more iterations but converges to the same tolerance
+    sim = _dam_break_before_pressure({"type": "exact"})
+    sim.settings.clamp_negative_pressure = False
+    results, start = {}, sim.state.pressure.copy()
+    for source in ("matrix", "surrogate"):
+        sim.state.pressure = start.copy()  # the same warm start
+        sim.linear_solver.hierarchy_from = source
+        sim.linear_solver.tolerance = 1e-10
+        sim.linear_solver.setup()
+        sim.pipeline.stage("pressure")(sim)
+        matrix, rhs, solution, free = sim.ppe_system
+        built = sim.linear_solver._built_from
+        results[source] = (sim.state.pressure.copy(), built.nnz, matrix.tocsr().nnz,
+                           sim.solve_info.iterations)
+    (p_matrix, nnz_matrix, full, its_matrix), (p_surrogate, nnz_surrogate, _, its_surrogate) = (
+        results["matrix"], results["surrogate"])
+    assert nnz_matrix == full and nnz_surrogate < 0.5 * full
+    assert np.abs(p_surrogate - p_matrix).max() <= 1e-7 * np.abs(p_matrix).max()
+    assert its_surrogate > its_matrix

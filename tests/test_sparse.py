@@ -78,3 +78,25 @@ def test_a_csr_matrix_applies_as_itself_to_the_bit():
     y = np.empty(50)
     factored_product(*FactoredMatrix.of(matrix).arrays(), x, y)
     assert np.array_equal(y, matrix @ x)
+
+
+@settings(max_examples=20, deadline=None)
+@given(seed=st.integers(0, 10_000), density=st.floats(0.02, 0.4), scale=st.floats(1.0, 20.0))
+def test_the_surrogate_is_the_scaled_rest_through_the_same_reduction(seed, density, scale):
+    factored, rng = _factored(seed, density)
+    assert factored.surrogate() is None  # offered only where the PPE says what it is
+    offered = FactoredMatrix(factored.gram, factored.rest, factored.diagonal_part,
+                             surrogate_scale=scale)
+    transfer = (sp.random(30, 30, density=0.1, format="csr", random_state=rng)
+                + sp.identity(30)).tocsr()
+    reduced = offered.reduced(transfer)
+    shift = rng.random(30)
+    reduced.add_diagonal(shift)
+    inner = scale * factored.rest.toarray() + np.diag(factored.diagonal_part)
+    want = transfer.T @ inner @ transfer + np.diag(shift)
+    surrogate = reduced.surrogate()
+    assert sp.isspmatrix_csr(surrogate) and surrogate.has_sorted_indices
+    assert np.allclose(surrogate.toarray(), want, rtol=0, atol=1e-12 * np.abs(want).max())
+    # the surrogate leaves the matrix itself alone
+    assert np.allclose(reduced.tocsr().toarray(), transfer.T @ _formed(factored) @ transfer
+                       + np.diag(shift), rtol=0, atol=1e-12 * np.abs(want).max())

@@ -112,9 +112,16 @@ class FactoredMatrix:
     several times more to form than to apply, so CG applies them from U and T, and M is formed
     (``tocsr``) only where something needs its entries (an AMG hierarchy's build, a direct
     solve). ``gram`` U: CSR (k, n) or None; ``rest`` V: CSR (n, n); ``diagonal_part`` d: (n,);
-    ``transfer`` T: CSR (n, m) or None; ``outer_diagonal`` e: (m,)."""
+    ``transfer`` T: CSR (n, m) or None; ``outer_diagonal`` e: (m,).
 
-    def __init__(self, gram, rest, diagonal_part=None, transfer=None, outer_diagonal=None):
+    ``surrogate_scale`` s, where given, says that S = T^T (s V + diag d) T + diag e is a sparse
+    matrix close to M in spectrum (the exact projection's V is epsilon times the Laplacian PPE,
+    s = 1 / epsilon): a preconditioner built from S (``surrogate``) costs a fraction of one
+    built from M, whose Gram part couples every pair within twice the gradient's reach."""
+
+    def __init__(self, gram, rest, diagonal_part=None, transfer=None, outer_diagonal=None,
+                 surrogate_scale=None):
+        self.surrogate_scale = None if surrogate_scale is None else float(surrogate_scale)
         self.rest = sp.csr_matrix(rest)
         n = self.rest.shape[0]
         if gram is not None:
@@ -190,6 +197,13 @@ class FactoredMatrix:
     def toarray(self) -> np.ndarray:
         return self.tocsr().toarray()
 
+    def surrogate(self) -> sp.csr_matrix | None:
+        """S formed and sorted (None where the matrix offers none: use M)."""
+        if self.surrogate_scale is None or self.gram is None:
+            return None
+        return FactoredMatrix(None, self.rest * self.surrogate_scale, self.diagonal_part,
+                              self.transfer, self.outer_diagonal).tocsr()
+
     def arrays(self):
         """(composed, T's, U's and V's indptr, indices, data, d, e) for the compiled loops,
         every index array of one unsigned type (one compiled signature)."""
@@ -218,7 +232,8 @@ class FactoredMatrix:
         if self.transfer is not None:  # not met in the pressure stage: formed, then reduced
             return FactoredMatrix(None, self.tocsr()).reduced(transfer)
         if self.gram is not None:
-            return FactoredMatrix(self.gram, self.rest, self.diagonal_part, transfer)
+            return FactoredMatrix(self.gram, self.rest, self.diagonal_part, transfer,
+                                  surrogate_scale=self.surrogate_scale)
         rest = self.rest
         if np.any(self.diagonal_part):
             rest = (rest + sp.diags(self.diagonal_part)).tocsr()

@@ -8,7 +8,7 @@ import pyamg
 
 from ...core.interfaces import LinearSolver, SolveInfo
 from ...core.params import Param
-from ...core.sparse import assembled
+from ...core.sparse import FactoredMatrix, assembled
 from .vcycle import flatten, vcycle_cg
 
 
@@ -71,6 +71,12 @@ class AmgCG(LinearSolver):
     (vcycle.py; the same cycle as pyamg's to round-off, and cheaper: docs/performance.md, "A
     compiled V-cycle"); ``"pyamg"`` uses pyamg's own Python CG and cycle, kept for comparison.
 
+    The hierarchy is built from the sparse surrogate the PPE matrix offers where it offers one
+    (``hierarchy_from = "surrogate"``: the exact projection's Laplacian PPE, 13 entries a row
+    against the Gram matrix's 70 at 4 mm): CG then takes two to three times the iterations, each
+    a fifth of the cost, and a rebuild costs a quarter (docs/performance.md, "The hierarchy
+    built from the Laplacian PPE").
+
     The default tolerance, 1e-6, is where the warm start pays without changing the physics
     beyond the run's own sensitivity to round-off (docs/performance.md, "A looser PPE
     tolerance", gives the iteration counts and the comparison).
@@ -86,6 +92,10 @@ class AmgCG(LinearSolver):
                                    "count", low=1.0),
         "cycle": Param("compiled", "who runs CG and the V-cycle", kind=str,
                        choices=("compiled", "pyamg")),
+        "hierarchy_from": Param("surrogate", "the matrix the hierarchy is built from: the "
+                                "sparse surrogate a PPE offers (the exact projection's Laplacian "
+                                "PPE), or the PPE matrix itself", kind=str,
+                                choices=("surrogate", "matrix")),
     }
 
     def setup(self):
@@ -125,6 +135,14 @@ class AmgCG(LinearSolver):
         self._age = matrix["age"]
         self._fresh_iterations = matrix["fresh_iterations"]
 
+    def _source(self, matrix):
+        """What the hierarchy is built from (``hierarchy_from``)."""
+        if self.hierarchy_from == "surrogate" and isinstance(matrix, FactoredMatrix):
+            surrogate = matrix.surrogate()
+            if surrogate is not None:
+                return surrogate
+        return assembled(matrix)
+
     def _needs_rebuild(self, matrix) -> bool:
         h = self._hierarchy
         return (h is None or h.levels[0].A.shape != matrix.shape or self._age >= self.reuse_steps)
@@ -133,7 +151,7 @@ class AmgCG(LinearSolver):
         start = time.perf_counter()
         rebuilt = self._needs_rebuild(matrix)
         if rebuilt:  # a factored matrix is formed only here
-            self._build(assembled(matrix))
+            self._build(self._source(matrix))
         setup = time.perf_counter() - start
         if self.cycle == "compiled":
             x = np.array(x0, dtype=np.float64)

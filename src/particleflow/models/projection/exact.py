@@ -150,7 +150,10 @@ class ExactProjection(Projection):
             rest = sp.csr_matrix((size, size))
         if self.stabilisation >= 1.0:
             gram = None
-        return FactoredMatrix(gram, rest, diagonal), anchored
+        # the Laplacian PPE alone, V / epsilon, is where a preconditioner is built cheaply
+        surrogate_scale = (1.0 / self.stabilisation
+                           if 0.0 < self.stabilisation < 1.0 else None)
+        return FactoredMatrix(gram, rest, diagonal, surrogate_scale=surrogate_scale), anchored
 
     def divergence(self, sim, velocity, target):
         self._pair_weight(sim)
