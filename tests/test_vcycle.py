@@ -19,12 +19,22 @@ def poisson(n):
     return sp.kronsum(lap1d, lap1d).tocsr()
 
 
+#: pyamg's smoother settings for the compiled cycle's two: symmetric sweeps, or one each way
+SMOOTHERS = {True: {},
+             False: {"presmoother": ("gauss_seidel", {"sweep": "forward"}),
+                     "postsmoother": ("gauss_seidel", {"sweep": "backward"})}}
+
+
+def _built(matrix, symmetric=True, max_coarse=50):
+    with _seeded_global_random():
+        return pyamg.smoothed_aggregation_solver(matrix, symmetry="symmetric",
+                                                 max_coarse=max_coarse, **SMOOTHERS[symmetric])
+
+
 @pytest.fixture(scope="module", params=[8, 60], ids=["two-level", "deep"])
 def hierarchy(request):
     matrix = poisson(request.param)
-    with _seeded_global_random():
-        built = pyamg.smoothed_aggregation_solver(matrix, symmetry="symmetric", max_coarse=50)
-    return matrix, built
+    return matrix, _built(matrix)
 
 
 def test_hierarchy_depths_cover_the_coarse_solve_alone_and_several_levels(hierarchy):
@@ -32,9 +42,11 @@ def test_hierarchy_depths_cover_the_coarse_solve_alone_and_several_levels(hierar
     assert len(built.levels) >= 2
 
 
-def test_compiled_cycle_equals_pyamgs_cycle(hierarchy):
-    matrix, built = hierarchy
-    levels = flatten(built)
+@pytest.mark.parametrize("symmetric", [True, False], ids=["symmetric", "one-each-way"])
+def test_compiled_cycle_equals_pyamgs_cycle(hierarchy, symmetric):
+    matrix, _ = hierarchy
+    built = _built(matrix, symmetric)
+    levels = flatten(built, symmetric)
     rng = np.random.default_rng(5)
     total = int(levels.vector_offset[-1])
     for _ in range(3):
@@ -45,12 +57,12 @@ def test_compiled_cycle_equals_pyamgs_cycle(hierarchy):
         assert np.linalg.norm(out - reference) <= 1e-12 * np.linalg.norm(reference)
 
 
-def test_compiled_cycle_is_symmetric_positive_definite():
+@pytest.mark.parametrize("symmetric", [True, False], ids=["symmetric", "one-each-way"])
+def test_compiled_cycle_is_symmetric_positive_definite(symmetric):
     matrix = poisson(10)
-    with _seeded_global_random():
-        built = pyamg.smoothed_aggregation_solver(matrix, symmetry="symmetric", max_coarse=5)
+    built = _built(matrix, symmetric, max_coarse=5)
     assert len(built.levels) >= 3
-    levels = flatten(built)
+    levels = flatten(built, symmetric)
     n, total = matrix.shape[0], int(levels.vector_offset[-1])
     columns = []
     for unit in np.eye(n):
@@ -75,13 +87,14 @@ def test_compiled_cg_matches_pyamgs_cg(hierarchy):
     assert abs(iterations - (len(residuals) - 1)) <= 1
 
 
-def test_amg_cg_cycles_agree_through_the_component():
+@pytest.mark.parametrize("sweeps", ["one-each-way", "symmetric"])
+def test_amg_cg_cycles_agree_through_the_component(sweeps):
     matrix = poisson(40)
     rhs = np.random.default_rng(4).normal(size=matrix.shape[0])
     results = {}
     for cycle in ("compiled", "pyamg"):
         solver = REGISTRY.create("linear_solver", {"type": "amg-cg", "cycle": cycle,
-                                                   "tolerance": 1e-10})
+                                                   "tolerance": 1e-10, "sweeps": sweeps})
         results[cycle] = solver.solve(matrix, rhs, np.zeros_like(rhs))
     (x_c, info_c), (x_p, info_p) = results["compiled"], results["pyamg"]
     assert np.linalg.norm(x_c - x_p) <= 1e-8 * np.linalg.norm(x_p)

@@ -77,6 +77,11 @@ class AmgCG(LinearSolver):
     a fifth of the cost, and a rebuild costs a quarter (docs/performance.md, "The hierarchy
     built from the Laplacian PPE").
 
+    Each level smooths with one forward Gauss-Seidel sweep before the coarse correction and one
+    backward sweep after (``sweeps = "one-each-way"``; ``"symmetric"``, pyamg's default, sweeps
+    both ways on each side): in the violent stage the same iterations within one, at four
+    fifths of the cost (docs/performance.md, "One Gauss-Seidel sweep each way").
+
     The default tolerance, 1e-6, is where the warm start pays without changing the physics
     beyond the run's own sensitivity to round-off (docs/performance.md, "A looser PPE
     tolerance", gives the iteration counts and the comparison).
@@ -92,6 +97,10 @@ class AmgCG(LinearSolver):
                                    "count", low=1.0),
         "cycle": Param("compiled", "who runs CG and the V-cycle", kind=str,
                        choices=("compiled", "pyamg")),
+        "sweeps": Param("one-each-way", "Gauss-Seidel smoothing: one forward sweep before the "
+                        "coarse correction and one backward after, or a symmetric sweep (forward "
+                        "and backward) on each side, pyamg's default", kind=str,
+                        choices=("one-each-way", "symmetric")),
         "hierarchy_from": Param("surrogate", "the matrix the hierarchy is built from: the "
                                 "sparse surrogate a PPE offers (the exact projection's Laplacian "
                                 "PPE), or the PPE matrix itself", kind=str,
@@ -107,9 +116,14 @@ class AmgCG(LinearSolver):
 
     def _build(self, matrix) -> None:
         with _seeded_global_random():
+            symmetric = self.sweeps == "symmetric"
+            smoothers = ({} if symmetric else  # pyamg's default: symmetric sweeps
+                         {"presmoother": ("gauss_seidel", {"sweep": "forward"}),
+                          "postsmoother": ("gauss_seidel", {"sweep": "backward"})})
             self._hierarchy = pyamg.smoothed_aggregation_solver(matrix, symmetry="symmetric",
-                                                                max_coarse=50)
-        self._levels = flatten(self._hierarchy) if self.cycle == "compiled" else None
+                                                                max_coarse=50, **smoothers)
+        self._levels = (flatten(self._hierarchy, symmetric) if self.cycle == "compiled"
+                        else None)
         self._built_from = matrix.copy()
         self._age = 0
 

@@ -6,10 +6,13 @@ sparse products' worth): in Python per level and in the residual norms that
 ``aspreconditioner`` computes on every call. Here one numba function runs the whole
 preconditioned CG, cycles included (the timings: docs/performance.md, "A compiled V-cycle").
 
-The cycle is pyamg's default for smoothed aggregation: one symmetric Gauss-Seidel sweep
-(forward, then backward) before and after the coarse-grid correction, and a dense
-pseudo-inverse on the coarsest level. With the post-smoother the adjoint of the pre-smoother
-the cycle is a symmetric positive definite operator, so CG converges to the same solution.
+The cycle is pyamg's for smoothed aggregation: Gauss-Seidel before and after the coarse-grid
+correction, and a dense pseudo-inverse on the coarsest level. With ``symmetric_sweeps`` (pyamg's
+default) each smoothing is a symmetric sweep, forward then backward; without, one forward
+sweep before and one backward sweep after (pyamg's ``{'sweep': 'forward'}`` pre- and
+``{'sweep': 'backward'}`` post-smoother): half the passes over each level's matrix. Either way
+the post-smoother is the adjoint of the pre-smoother, so the cycle is a symmetric positive
+definite operator and CG converges to the same solution.
 
 The levels are flattened into a few arrays so that one compiled signature serves any depth:
 level ``l``'s matrix rows are ``a_indptr[row_offset[l] + l : ...]`` (each level's indptr keeps
@@ -57,6 +60,7 @@ class FlatLevels(NamedTuple):
     r_pointer_offset: np.ndarray
     r_offset: np.ndarray
     coarse_inverse: np.ndarray  # dense pseudo-inverse of the coarsest matrix
+    symmetric_sweeps: bool      # a symmetric Gauss-Seidel sweep each side, or one sweep
 
 
 def _concatenate(matrices):
@@ -75,8 +79,9 @@ def _concatenate(matrices):
             np.asarray(pointer_offset, np.uint64), np.asarray(offset, np.uint64))
 
 
-def flatten(hierarchy) -> FlatLevels:
-    """The arrays of a pyamg ``MultilevelSolver`` that the compiled cycle reads."""
+def flatten(hierarchy, symmetric_sweeps: bool = True) -> FlatLevels:
+    """The arrays of a pyamg ``MultilevelSolver`` that the compiled cycle reads, and the
+    smoothing it applies (see the module docstring)."""
     levels = hierarchy.levels
     sizes = np.asarray([lvl.A.shape[0] for lvl in levels], np.uint64)
     vector_offset = np.concatenate([[0], np.cumsum(sizes)]).astype(np.uint64)
@@ -84,7 +89,8 @@ def flatten(hierarchy) -> FlatLevels:
     p = _concatenate([lvl.P for lvl in levels[:-1]])
     r = _concatenate([lvl.R for lvl in levels[:-1]])
     coarse = levels[-1].A.toarray()
-    return FlatLevels(sizes, vector_offset, *a, *p, *r, np.linalg.pinv(coarse))
+    return FlatLevels(sizes, vector_offset, *a, *p, *r, np.linalg.pinv(coarse),
+                      bool(symmetric_sweeps))
 
 
 @nb.njit(cache=True)
@@ -140,8 +146,9 @@ def vcycle(levels, rhs, out, x, b, work):
             x[v + i] = 0.0
         _gauss_seidel(levels.a_indptr, levels.a_indices, levels.a_data, pa, ea, x, b, v, v, n,
                       True)
-        _gauss_seidel(levels.a_indptr, levels.a_indices, levels.a_data, pa, ea, x, b, v, v, n,
-                      False)
+        if levels.symmetric_sweeps:
+            _gauss_seidel(levels.a_indptr, levels.a_indices, levels.a_data, pa, ea, x, b, v, v,
+                          n, False)
         _apply(levels.a_indptr, levels.a_indices, levels.a_data, pa, ea, x, v, work, v, n, False)
         for i in range(n):
             work[v + i] = b[v + i] - work[v + i]
@@ -162,8 +169,9 @@ def vcycle(levels, rhs, out, x, b, work):
         pa, ea = levels.a_pointer_offset[lvl], levels.a_offset[lvl]
         _apply(levels.p_indptr, levels.p_indices, levels.p_data, levels.p_pointer_offset[lvl],
                levels.p_offset[lvl], x, levels.vector_offset[lvl + one], x, v, n, True)
-        _gauss_seidel(levels.a_indptr, levels.a_indices, levels.a_data, pa, ea, x, b, v, v, n,
-                      True)
+        if levels.symmetric_sweeps:
+            _gauss_seidel(levels.a_indptr, levels.a_indices, levels.a_data, pa, ea, x, b, v, v,
+                          n, True)
         _gauss_seidel(levels.a_indptr, levels.a_indices, levels.a_data, pa, ea, x, b, v, v, n,
                       False)
     for i in range(n0):
