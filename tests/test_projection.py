@@ -178,9 +178,9 @@ def test_the_hierarchy_built_from_the_laplacian_ppe_gives_the_same_pressure():
     # AMG hierarchy from: CG takes more iterations but converges to the same tolerance
     sim = _dam_break_before_pressure({"type": "exact"})
     sim.settings.clamp_negative_pressure = False
-    results, start = {}, sim.state.pressure.copy()
+    results, start = {}, sim.state.ppe_pressure.copy()
     for source in ("matrix", "surrogate"):
-        sim.state.pressure = start.copy()  # the same warm start
+        sim.state.ppe_pressure = start.copy()  # the same warm start
         sim.linear_solver.hierarchy_from = source
         sim.linear_solver.tolerance = 1e-10
         sim.linear_solver.setup()
@@ -194,3 +194,27 @@ def test_the_hierarchy_built_from_the_laplacian_ppe_gives_the_same_pressure():
     assert nnz_matrix == full and nnz_surrogate < 0.5 * full
     assert np.abs(p_surrogate - p_matrix).max() <= 1e-7 * np.abs(p_matrix).max()
     assert its_surrogate > its_matrix
+
+
+def test_the_next_solve_starts_from_the_ppe_solution_before_the_clamp():
+    # the clamp of negative pressures is a scheme option applied after the solve; warm-starting
+    # the next solve from the clamped field cost CG three iterations of 26 in the violent stage
+    sim = _dam_break_before_pressure({"type": "exact"})
+    assert sim.settings.clamp_negative_pressure
+    sim.pipeline.stage("pressure")(sim)
+    raw, clamped = sim.state.ppe_pressure, sim.state.pressure
+    assert (raw < 0.0).any()  # the tiny dam break's separating toe
+    assert np.array_equal(clamped, np.maximum(raw, 0.0))
+    seen = {}
+    original = sim.linear_solver.solve
+
+    def solve(matrix, rhs, x0):
+        seen["x0"] = x0.copy()
+        return original(matrix, rhs, x0)
+
+    sim.linear_solver.solve = solve
+    sim.pipeline.stage("pressure")(sim)
+    free = sim.ppe_system[3]
+    start = raw[sim.pressure_particles]
+    assert (start[free] < 0.0).any()
+    assert np.array_equal(seen["x0"][free], start[free])

@@ -34,6 +34,9 @@ class ParticleState:
     #: height above the plate's mid-plane (m, tank frame); core/faces.py
     face: np.ndarray = field(default=None)
     face_offset: np.ndarray = field(default=None)
+    #: the PPE's solution before negative pressures were clamped (Pa): the next solve's warm
+    #: start (from the clamped field CG took three iterations more in 26; docs/performance.md)
+    ppe_pressure: np.ndarray = field(default=None)
     time: float = 0.0
     step: int = 0
 
@@ -58,6 +61,8 @@ class ParticleState:
                      else np.ascontiguousarray(self.face, dtype=np.int8))
         self.face_offset = (np.zeros(n) if self.face_offset is None
                             else np.ascontiguousarray(self.face_offset, dtype=np.float64))
+        if self.ppe_pressure is None:
+            self.ppe_pressure = self.pressure.copy()
 
     @property
     def count(self) -> int:
@@ -84,4 +89,4 @@ class ParticleState:
 
 #: the per-particle arrays of a state (what :meth:`ParticleState.keep` slices)
 PER_PARTICLE = ("position", "velocity", "kind", "pressure", "number_density", "surface",
-                "reference_position", "renormalisation", "face", "face_offset")
+                "reference_position", "renormalisation", "face", "face_offset", "ppe_pressure")

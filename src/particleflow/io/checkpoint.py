@@ -25,9 +25,10 @@ from .atomic import temporary_sibling
 
 FORMAT = 1
 STATE_FIELDS = ("position", "velocity", "kind", "pressure", "number_density", "surface",
-                "reference_position", "renormalisation")
+                "reference_position", "renormalisation", "ppe_pressure")
 #: fields a checkpoint written before they existed may lack: the state keeps its initial value
-OPTIONAL_FIELDS = ("renormalisation",)
+#: (the PPE's unclamped pressure: the checkpoint's pressure, the warm start runs had before)
+OPTIONAL_FIELDS = ("renormalisation", "ppe_pressure")
 
 
 def checkpoint_folder(run_folder: str | Path) -> Path:
@@ -156,6 +157,8 @@ def restore_checkpoint(sim, arrays: dict[str, np.ndarray]) -> None:
     for name in STATE_FIELDS:
         if f"state.{name}" in arrays:
             setattr(state, name, arrays[f"state.{name}"].copy())
+    if "state.ppe_pressure" not in arrays:
+        state.ppe_pressure = state.pressure.copy()
     state.time = float(arrays["state.time"])
     state.step = int(arrays["state.step"])
     if "neighbors.indptr" in arrays:

@@ -207,8 +207,8 @@ def pressure(sim) -> None:
     sim.timings["ppe_assembly"] = time.perf_counter() - start
     result = np.zeros(state.count)
     if free.any():
-        solution, info = sim.linear_solver.solve(matrix, rhs, np.where(free, state.pressure[rows],
-                                                                       0.0))
+        solution, info = sim.linear_solver.solve(matrix, rhs,
+                                                 np.where(free, state.ppe_pressure[rows], 0.0))
         sim.solve_info = info
         # kept for the health check, which names the worst rows of a PPE that did not converge
         sim.ppe_system = (matrix, rhs, solution, free)
@@ -216,6 +216,7 @@ def pressure(sim) -> None:
         sim.timings["solve"] = info.solve_seconds
         solution = np.where(free, solution, 0.0)
         result[rows] = solution if extrapolation is None else restore(solution)
+    state.ppe_pressure = result.copy()
     if s.clamp_negative_pressure:
         np.maximum(result, 0.0, out=result)
     state.pressure = result
