@@ -1,8 +1,8 @@
 """The ranking's violent case, read per half second: P1's alternation and the flags that turn.
 
     python tools/violent_alternation.py [--set PATH=VALUE ...]
-    python tools/violent_alternation.py --set components.free_surface.hysteresis=0.1 \\
-        --set motion.amplitude=0.035
+    python tools/violent_alternation.py --set components.free_surface.hysteresis=0 \\
+        --set motion.amplitude=0.035      # the plain surface test (h = 0.1 is the default)
 
 Runs the violent measure of tools/rank_remedies.py (the paper's tank at 20 mm, forced at
 resonance with A = 40 mm for 3 s, unless --set changes it) and prints, for each half second
