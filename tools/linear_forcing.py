@@ -2,6 +2,7 @@
 
     python tools/linear_forcing.py --spacing 0.008 --dt 2e-4
     python tools/linear_forcing.py --spacing 0.004 --dt 1e-4      # the issue's 4 mm target
+    python tools/linear_forcing.py --spacing 0.004 --dt 1e-4 --keep runs/linear4mm
 
 Runs the comparison case (particleflow.analysis.linear_sloshing: the paper's tank, d = 0.24 m,
 A = 20 mm, omega = omega_1 / 2, to 1.5 s) forced and still with the package defaults, takes the
@@ -35,9 +36,14 @@ PROBES = {"P1": 0.0525, "P2": 0.115}
 GAUGE_X = 0.796  # the case file's right_surface gauge
 
 
-def _run(overrides, label):
+def _run(overrides, label, keep=None):
+    """The probes of one run; its folder is ``keep``/``label`` when given, else temporary."""
+    sys.stderr.write(f"{label} run\n")
+    if keep is not None:
+        folder = Path(keep) / label
+        run_case(load_case(BASE, overrides), folder, overwrite=True)
+        return read_probes(folder)
     with tempfile.TemporaryDirectory() as folder:
-        sys.stderr.write(f"{label} run\n")
         run_case(load_case(BASE, overrides), folder, overwrite=True)
         return read_probes(folder)
 
@@ -49,12 +55,14 @@ def main(argv=None) -> int:
     parser.add_argument("--end", type=float, default=1.5)
     parser.add_argument("--smooth", type=float, default=0.0, help="s; 0: raw only")
     parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE")
+    parser.add_argument("--keep", metavar="DIR", help="keep the two run folders as DIR/forced "
+                        "and DIR/still (their probes.csv: the series behind the table)")
     args = parser.parse_args(argv)
     omega = 0.5 * linear_frequency(WIDTH, DEPTH)
     forced = _run(forced_overrides(args.spacing, args.dt, args.end, AMPLITUDE, omega)
-                  + args.set, "forced")
+                  + args.set, "forced", args.keep)
     still = _run(forced_overrides(args.spacing, args.dt, args.end, 0.0, omega) + args.set,
-                 "still")
+                 "still", args.keep)
     t = forced["time"]
     ends = [e for e in ENDS if e <= args.end + 1e-9]
     print(f"# l0 = {args.spacing} m, dt = {args.dt} s, omega = {omega:.4f} rad/s, A = "
