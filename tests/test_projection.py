@@ -58,6 +58,15 @@ def test_projection_system_is_well_formed_and_its_pressure_reduces_the_divergenc
     free = ~boundary
     inner = matrix[free][:, free].toarray()
     assert np.linalg.eigvals(inner).real.min() > 0.0
+    # a projection that offers the correction's gradient offers the gradient model's own
+    pressure = np.random.default_rng(3).random(sim.state.count) * sim.carries
+    offered = sim.projection.correction_gradient(sim, pressure)
+    if offered is not None:
+        applied = sim.gradient.apply(sim.neighbourhood("gradient"), pressure, sim.fluid,
+                                     sim.carries)
+        assert offered.shape == applied.shape
+        assert np.allclose(offered[sim.fluid], applied[sim.fluid], rtol=0,
+                           atol=1e-12 * np.abs(applied[sim.fluid]).max())
     target = sim.carries & ~dirichlet
     before = sim.projection.divergence(sim, sim.state.velocity, target)
     assert before.shape == (sim.state.count,) and np.all(before[~target] == 0.0)
@@ -171,6 +180,15 @@ def test_exact_projection_matrix_is_the_normal_matrix_of_the_gradient():
     expected = (g_free.T @ g_free).toarray()
     assert np.allclose(matrix[free][:, free].toarray(), expected, rtol=0, atol=1e-10 * expected.max())
     assert sp.isspmatrix_csr(matrix)
+
+
+def test_the_exact_projection_corrects_with_the_rows_of_its_own_step_only():
+    sim = _dam_break_before_pressure({"type": "exact"})
+    pressure = np.ones(sim.state.count)
+    sim.state.step += 1  # rows of an earlier step are stale: the correction builds its own
+    assert sim.projection.correction_gradient(sim, pressure) is None
+    sim.pipeline.stage("pressure")(sim)
+    assert sim.projection.correction_gradient(sim, pressure) is not None
 
 
 def test_the_hierarchy_built_from_the_laplacian_ppe_gives_the_same_pressure():

@@ -242,6 +242,11 @@ class Projection(Component):
         """Whether :meth:`matrix` is symmetric (a CG-type solver needs it)."""
         return True
 
+    def correction_gradient(self, sim, pressure: np.ndarray) -> np.ndarray | None:
+        """<grad P> at every particle for the correction, from what this step's :meth:`matrix`
+        already built, or None (the correction then applies the gradient model itself)."""
+        return None
+
 
 @dataclass
 class SolveInfo:

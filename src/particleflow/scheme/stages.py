@@ -225,8 +225,10 @@ def pressure(sim) -> None:
 def correction(sim) -> None:
     state, s = sim.state, sim.settings
     fluid = sim.fluid
-    gradient = sim.gradient.apply(sim.neighbourhood("gradient"), state.pressure, fluid,
-                                  sim.carries)
+    gradient = sim.projection.correction_gradient(sim, state.pressure)
+    if gradient is None:
+        gradient = sim.gradient.apply(sim.neighbourhood("gradient"), state.pressure, fluid,
+                                      sim.carries)
     change = -s.dt / s.density * gradient[fluid]
     state.velocity[fluid] += change
     state.position[fluid] += s.dt * change

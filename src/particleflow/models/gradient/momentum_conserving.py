@@ -66,6 +66,20 @@ def gradient_rows_loop(position, field, indptr, indices, target, carries, re, sc
     return start, column, vector
 
 
+@nb.njit(parallel=True, cache=True)
+def rows_product(start, column, vector, field):
+    """G applied to ``field`` from G by rows (:func:`gradient_rows_loop`'s arrays): out[i] =
+    sum over i's entries of vector * field[column], zero for particles without a row."""
+    n = start.size - 1
+    out = np.zeros((n, vector.shape[1]))
+    for i in nb.prange(n):
+        for e in range(start[i], start[i + 1]):
+            value = field[column[e]]
+            for d in range(vector.shape[1]):
+                out[i, d] += vector[e, d] * value
+    return out
+
+
 _NO_FIELD = np.zeros((0, 0))
 
 

@@ -27,6 +27,7 @@ from ...core.errors import CaseError
 from ...core.interfaces import Projection
 from ...core.params import Param
 from ...core.sparse import FactoredMatrix
+from ..gradient.momentum_conserving import rows_product
 from .laplacian import LaplacianProjection
 
 
@@ -154,6 +155,17 @@ class ExactProjection(Projection):
         surrogate_scale = (1.0 / self.stabilisation
                            if 0.0 < self.stabilisation < 1.0 else None)
         return FactoredMatrix(gram, rest, diagonal, surrogate_scale=surrogate_scale), anchored
+
+    def correction_gradient(self, sim, pressure):
+        """G P from the rows :meth:`matrix` built this step: the very operator whose normal
+        matrix the PPE solved (the gradient model's own pair loop gives the same to round-off,
+        at about four times the cost: docs/performance.md), or None before this step's
+        :meth:`matrix`."""
+        key = (sim.state.step, id(sim.neighbors))
+        if self._gradient is None or self._gradient[0] != key:
+            return None
+        start, column, vector = self._gradient[1]
+        return rows_product(start, column, vector, np.ascontiguousarray(pressure, dtype=np.float64))
 
     def divergence(self, sim, velocity, target):
         self._pair_weight(sim)
