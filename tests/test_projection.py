@@ -67,6 +67,15 @@ def test_projection_system_is_well_formed_and_its_pressure_reduces_the_divergenc
         assert offered.shape == applied.shape
         assert np.allclose(offered[sim.fluid], applied[sim.fluid], rtol=0,
                            atol=1e-12 * np.abs(applied[sim.fluid]).max())
+    # the divergence the source reads is the pair loop's at every target, rows or none
+    velocity = np.random.default_rng(4).standard_normal(sim.state.position.shape)
+    every = sim.carries & ~dirichlet
+    by_model = sim.gradient.divergence(sim.neighbourhood("gradient"), velocity, every,
+                                       sim.carries, sim.fluid) if offered is not None else None
+    if by_model is not None:
+        by_projection = sim.projection.divergence(sim, velocity, every)
+        assert np.allclose(by_projection, by_model, rtol=0, atol=1e-12 * np.abs(by_model).max())
+        assert np.all(by_projection[~every] == 0.0) and (every & ~sim.fluid).any()
     target = sim.carries & ~dirichlet
     before = sim.projection.divergence(sim, sim.state.velocity, target)
     assert before.shape == (sim.state.count,) and np.all(before[~target] == 0.0)
@@ -140,27 +149,29 @@ def test_exact_projection_over_corrects_no_mode_by_more_than_its_bound():
     assert np.abs(1.0 - mu[seen]).max() < 1.0
 
 
-def _alternation(projection: str) -> tuple[float, float]:
-    """Mean |P_k - (P_k-1 + P_k+1)/2| and mean P1 over the last quarter second of the run."""
+def _alternation(projection: str, amplitude: float = 0.04) -> float:
+    """Mean |P_k - (P_k-1 + P_k+1)/2| over mean P1 in the last half second of the run."""
     case = load_case(EXAMPLES / "sloshing_coarse.toml",
-                     VIOLENT + [f"components.projection.type={projection}"])
+                     VIOLENT + [f"components.projection.type={projection}",
+                                f"motion.amplitude={amplitude}"])
     sim = build_simulation(case)
     values = []
     with single_threaded_blas():
         while not sim.finished:
             sim.step()
             values.append(sim.probe_values[0])
-    p1 = np.array(values[-250:])
-    return float(np.abs(p1[1:-1] - 0.5 * (p1[:-2] + p1[2:])).mean()), float(p1.mean())
+    p1 = np.array(values[-500:])
+    return float(np.abs(p1[1:-1] - 0.5 * (p1[:-2] + p1[2:])).mean() / p1.mean())
 
 
 def test_violent_sloshing_pressure_does_not_alternate_with_the_exact_projection():
-    # measured (tools/rank_remedies.py's "violent" column): the exact projection at its default
-    # 2.8 % of the mean P1, the paper's Laplacian PPE 42 % in the same window
-    alternation, mean = _alternation("exact")
-    assert alternation < 0.1 * mean
-    alternation, mean = _alternation("laplacian")
-    assert alternation > 0.2 * mean
+    # the violent stage is chaotic: a change of round-off alone (the correction's gradient
+    # from the PPE's own rows, probes within 1e-9 Pa for 0.5 s) moved one realisation at 40 mm
+    # from 0.055 to 0.087 of the mean; over 35 / 40 / 45 mm the mean stayed 0.053 / 0.052.
+    # The paper's Laplacian PPE alternates by 42 % of the mean in the same case.
+    ratios = [_alternation("exact", amplitude) for amplitude in (0.035, 0.04, 0.045)]
+    assert np.mean(ratios) < 0.1
+    assert _alternation("laplacian") > 0.2
 
 
 def test_exact_projection_matrix_is_the_normal_matrix_of_the_gradient():

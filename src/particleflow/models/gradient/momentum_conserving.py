@@ -80,6 +80,29 @@ def rows_product(start, column, vector, field):
     return out
 
 
+@nb.njit(parallel=True, cache=True)
+def rows_divergence(start, column, vector, velocity, target):
+    """Minus G's transpose as the MPS divergence, from G by rows, at the ``target`` particles
+    that have a row: sum over i's neighbour entries of vector . u[column], less its own entry
+    (the sum of the others) . u_i; zero elsewhere (the particles without a row are left to
+    the pair loop)."""
+    n = start.size - 1
+    out = np.zeros(n)
+    for i in nb.prange(n):
+        if not target[i] or start[i + 1] == start[i]:
+            continue
+        own = start[i]
+        total = 0.0
+        for d in range(vector.shape[1]):
+            total -= vector[own, d] * velocity[i, d]
+        for e in range(own + 1, start[i + 1]):
+            j = column[e]
+            for d in range(vector.shape[1]):
+                total += vector[e, d] * velocity[j, d]
+        out[i] = total
+    return out
+
+
 _NO_FIELD = np.zeros((0, 0))
 
 

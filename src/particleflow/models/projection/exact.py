@@ -27,7 +27,7 @@ from ...core.errors import CaseError
 from ...core.interfaces import Projection
 from ...core.params import Param
 from ...core.sparse import FactoredMatrix
-from ..gradient.momentum_conserving import rows_product
+from ..gradient.momentum_conserving import rows_divergence, rows_product
 from .laplacian import LaplacianProjection
 
 
@@ -161,13 +161,34 @@ class ExactProjection(Projection):
         matrix the PPE solved (the gradient model's own pair loop gives the same to round-off,
         at about four times the cost: docs/performance.md), or None before this step's
         :meth:`matrix`."""
+        rows = self._step_rows(sim)
+        if rows is None:
+            return None
+        start, column, vector = rows
+        return rows_product(start, column, vector, np.ascontiguousarray(pressure, dtype=np.float64))
+
+    def _step_rows(self, sim):
+        """G by rows if :meth:`matrix` built them at this step's positions, else None."""
         key = (sim.state.step, id(sim.neighbors))
         if self._gradient is None or self._gradient[0] != key:
             return None
-        start, column, vector = self._gradient[1]
-        return rows_product(start, column, vector, np.ascontiguousarray(pressure, dtype=np.float64))
+        return self._gradient[1]
 
     def divergence(self, sim, velocity, target):
+        """-G^T u with the walls' velocity: at the fluid particles from this step's G rows
+        when :meth:`matrix` has built them (the same sums, grouped by row), at the others (the
+        walls, which have no row of G) by the gradient model's pair loop."""
         self._pair_weight(sim)
-        return sim.gradient.divergence(sim.neighbourhood("gradient"), velocity, target,
-                                       sim.carries, sim.fluid)
+        rows = self._step_rows(sim)
+        hood = sim.neighbourhood("gradient")
+        if rows is None:
+            return sim.gradient.divergence(hood, velocity, target, sim.carries, sim.fluid)
+        start, column, vector = rows
+        velocity = np.ascontiguousarray(velocity, dtype=np.float64)
+        target = np.asarray(target, dtype=np.bool_)
+        out = rows_divergence(start, column, vector, velocity, target)
+        rest = target & (np.diff(start) == 0)
+        if rest.any():
+            out[rest] = sim.gradient.divergence(hood, velocity, rest, sim.carries,
+                                                sim.fluid)[rest]
+        return out
