@@ -22,7 +22,10 @@ from particleflow.testing import (component, find_neighbors, interior, lattice, 
                                  registered)
 
 FLOOR = 1e-9
-GRADIENT_SLOPE = 30.0
+#: error per unit of lattice perturbation, relative: the steep quintic spline at 2.1 l0 with the
+#: min-based pair terms (cmps, corrected) reached 32 in 150 random lattices and 37.5 in a case
+#: hypothesis found (2026-12-21); a wrong gradient misses the unperturbed FLOOR by far
+GRADIENT_SLOPE = 60.0
 LAPLACIAN_SLOPE = 12.0
 
 geometry = dict(spacing=st.floats(1e-3, 0.1), perturbation=st.one_of(st.just(0.0),

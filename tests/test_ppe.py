@@ -126,3 +126,30 @@ def test_a_relaxation_time_makes_the_density_term_as_stiff_at_any_dt(name):
                        error_removed_per_second(relaxed, 1e-4), rtol=1e-12, atol=0.0)
     halved = error_removed_per_second(fixed, 1e-4)[1:] / error_removed_per_second(fixed, 2e-4)[1:]
     assert np.allclose(halved, 2.0)
+
+
+def test_a_filtered_hierarchy_that_does_not_precondition_falls_back():
+    # SPD (its Schur complement 1 - 20 * 0.05^2 / 100 is positive), but the weak couplings of
+    # row 0 lumped into its diagonal leave 1 - 20 * 0.05 = 0: the filtered matrix is singular,
+    # its V-cycle blind to row 0, and CG stalls; the solve falls back to the surrogate (here,
+    # a CSR matrix offering none: the matrix itself)
+    import scipy.sparse as sp
+
+    from particleflow.core.sparse import filtered
+
+    n = 21
+    matrix = sp.lil_matrix((n, n))
+    matrix[0, 0] = 1.0
+    for j in range(1, n):
+        matrix[j, j] = 100.0
+        matrix[0, j] = matrix[j, 0] = -0.05
+    matrix = matrix.tocsr()
+    assert np.linalg.eigvalsh(matrix.toarray()).min() > 0.99
+    assert abs(filtered(matrix, 0.02).diagonal()[0]) < 1e-12
+    rhs = np.random.default_rng(1).normal(size=n)
+    solver = REGISTRY.create("linear_solver", {"type": "amg-cg", "hierarchy_from": "filtered",
+                                               "tolerance": 1e-10, "max_iterations": 50})
+    x, info = solver.solve(matrix, rhs, np.zeros(n))
+    assert solver.fallbacks == 1
+    assert np.linalg.norm(matrix @ x - rhs) <= 1e-9 * np.linalg.norm(rhs)
+    assert info.residual <= 1e-9

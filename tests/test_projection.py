@@ -208,7 +208,7 @@ def test_the_hierarchy_built_from_the_laplacian_ppe_gives_the_same_pressure():
     sim = _dam_break_before_pressure({"type": "exact"})
     sim.settings.clamp_negative_pressure = False
     results, start = {}, sim.state.ppe_pressure.copy()
-    for source in ("matrix", "surrogate"):
+    for source in ("matrix", "surrogate", "filtered"):
         sim.state.ppe_pressure = start.copy()  # the same warm start
         sim.linear_solver.hierarchy_from = source
         sim.linear_solver.tolerance = 1e-10
@@ -223,6 +223,11 @@ def test_the_hierarchy_built_from_the_laplacian_ppe_gives_the_same_pressure():
     assert nnz_matrix == full and nnz_surrogate < 0.5 * full
     assert np.abs(p_surrogate - p_matrix).max() <= 1e-7 * np.abs(p_matrix).max()
     assert its_surrogate > its_matrix
+    # the Gram matrix without its weak couplings: sparser than it, nearly its iterations
+    p_filtered, nnz_filtered, _, its_filtered = results["filtered"]
+    assert nnz_filtered < 0.6 * full
+    assert np.abs(p_filtered - p_matrix).max() <= 1e-7 * np.abs(p_matrix).max()
+    assert its_filtered < its_surrogate
 
 
 def test_the_next_solve_starts_from_the_ppe_solution_before_the_clamp():

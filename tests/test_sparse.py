@@ -100,3 +100,27 @@ def test_the_surrogate_is_the_scaled_rest_through_the_same_reduction(seed, densi
     # the surrogate leaves the matrix itself alone
     assert np.allclose(reduced.tocsr().toarray(), transfer.T @ _formed(factored) @ transfer
                        + np.diag(shift), rtol=0, atol=1e-12 * np.abs(want).max())
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 10_000), density=st.floats(0.05, 0.5),
+       threshold=st.floats(0.0, 0.5))
+def test_the_filtered_matrix_drops_weak_couplings_and_keeps_row_sums(seed, density, threshold):
+    from particleflow.core.sparse import filtered
+
+    rng = np.random.default_rng(seed)
+    n = 25
+    half = sp.random(n, n, density=density, format="csr", random_state=rng,
+                     data_rvs=lambda k: rng.normal(size=k))
+    matrix = (half + half.T + sp.diags(rng.random(n) * 5 + 1.0)).tocsr()
+    out = filtered(matrix, threshold)
+    dense, kept = matrix.toarray(), out.toarray()
+    assert out.has_sorted_indices and np.allclose(kept, kept.T, rtol=0, atol=1e-14)
+    assert np.allclose(kept.sum(axis=1), dense.sum(axis=1), rtol=0, atol=1e-12)
+    scale = np.sqrt(np.abs(np.outer(np.diag(dense), np.diag(dense))))
+    off = ~np.eye(n, dtype=bool)
+    weak = off & (np.abs(dense) < threshold * scale)
+    assert np.all(kept[weak] == 0.0)
+    assert np.array_equal(kept[off & ~weak], dense[off & ~weak])
+    if threshold == 0.0:
+        assert np.array_equal(kept, dense)

@@ -245,3 +245,54 @@ class FactoredMatrix:
 def assembled(matrix) -> sp.csr_matrix:
     """A PPE matrix as CSR, formed from its factors where it is a :class:`FactoredMatrix`."""
     return matrix.tocsr() if isinstance(matrix, FactoredMatrix) else sp.csr_matrix(matrix)
+
+
+@nb.njit(cache=True)
+def _filter_rows(indptr, indices, data, threshold):
+    n = indptr.size - 1
+    diagonal = np.zeros(n)
+    for r in range(n):
+        for k in range(indptr[r], indptr[r + 1]):
+            if indices[k] == r:
+                diagonal[r] = data[k]
+    out_indptr = np.zeros(n + 1, dtype=np.int64)
+    out_indices = np.empty(indices.size, dtype=np.int64)
+    out_data = np.empty(indices.size)
+    fill = 0
+    for r in range(n):
+        dropped = 0.0
+        own = -1
+        for k in range(indptr[r], indptr[r + 1]):
+            c = indices[k]
+            if c != r and abs(data[k]) < threshold * np.sqrt(abs(diagonal[r] * diagonal[c])):
+                dropped += data[k]
+                continue
+            if c == r:
+                own = fill
+            out_indices[fill] = c
+            out_data[fill] = data[k]
+            fill += 1
+        if own < 0:  # no stored diagonal: the dropped couplings still land on it
+            out_indices[fill] = r
+            out_data[fill] = 0.0
+            own = fill
+            fill += 1
+        out_data[own] += dropped
+        out_indptr[r + 1] = fill
+    return out_indptr, out_indices[:fill], out_data[:fill]
+
+
+def filtered(matrix: sp.csr_matrix, threshold: float) -> sp.csr_matrix:
+    """The matrix without its weak couplings (|a_ij| < threshold sqrt(|a_ii a_jj|), a symmetric
+    test), each row's dropped entries added to its diagonal so that row sums stay: a sparser
+    matrix to build an AMG hierarchy from that keeps the strong part of the operator and what
+    it does to smooth fields."""
+    matrix = sp.csr_matrix(matrix)
+    matrix.sort_indices()
+    indptr, indices, data = _filter_rows(matrix.indptr.astype(np.int64),
+                                         matrix.indices.astype(np.int64),
+                                         matrix.data.astype(np.float64), float(threshold))
+    out = sp.csr_matrix((data, indices.astype(np.int32), indptr.astype(np.int32)),
+                        shape=matrix.shape)
+    out.sort_indices()
+    return out

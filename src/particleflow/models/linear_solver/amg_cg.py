@@ -8,7 +8,7 @@ import pyamg
 
 from ...core.interfaces import LinearSolver, SolveInfo
 from ...core.params import Param
-from ...core.sparse import FactoredMatrix, assembled
+from ...core.sparse import FactoredMatrix, assembled, filtered
 from .vcycle import flatten, vcycle_cg
 
 
@@ -71,11 +71,18 @@ class AmgCG(LinearSolver):
     (vcycle.py; the same cycle as pyamg's to round-off, and cheaper: docs/performance.md, "A
     compiled V-cycle"); ``"pyamg"`` uses pyamg's own Python CG and cycle, kept for comparison.
 
-    The hierarchy is built from the sparse surrogate the PPE matrix offers where it offers one
-    (``hierarchy_from = "surrogate"``: the exact projection's Laplacian PPE, 13 entries a row
-    against the Gram matrix's 70 at 4 mm): CG then takes two to three times the iterations, each
-    a fifth of the cost, and a rebuild costs a quarter (docs/performance.md, "The hierarchy
-    built from the Laplacian PPE").
+    The hierarchy is built from the PPE matrix without its weak couplings (``hierarchy_from =
+    "filtered"``: entries below ``filter_threshold`` sqrt(a_ii a_jj) lumped into the diagonal,
+    21 entries a row against the exact projection's 71 at 4 mm): in the violent stage 10
+    CG iterations against the Laplacian surrogate's 24, at a fifth more per iteration; a rebuild
+    forms the matrix, so it costs several times the surrogate's, and the default reuses a
+    hierarchy for 30 solves (docs/performance.md, "The hierarchy from the filtered PPE"). A
+    filtered matrix can lose its definiteness where negative couplings are lumped; a solve that
+    does not converge with it is repeated with the surrogate's hierarchy (``fallbacks`` counts
+    them). ``"surrogate"`` builds from the sparse surrogate the PPE matrix offers (the exact
+    projection's Laplacian PPE, 13 entries a row): two to three times the iterations of the
+    matrix's own hierarchy, each a fifth of the cost, and cheap rebuilds (docs/performance.md,
+    "The hierarchy built from the Laplacian PPE"); ``"matrix"`` from the PPE matrix itself.
 
     Each level smooths with one forward Gauss-Seidel sweep before the coarse correction and one
     backward sweep after (``sweeps = "one-each-way"``; ``"symmetric"``, pyamg's default, sweeps
@@ -92,7 +99,7 @@ class AmgCG(LinearSolver):
     params = {
         "tolerance": Param(1e-6, "relative residual ||b - Ax|| / ||b||", low=0.0, low_open=True),
         "max_iterations": Param(500, "CG iteration limit", kind=int, low=1),
-        "reuse_steps": Param(10, "rebuild the hierarchy every this many solves", kind=int, low=1),
+        "reuse_steps": Param(30, "rebuild the hierarchy every this many solves", kind=int, low=1),
         "regrow_ratio": Param(1.5, "rebuild early when iterations exceed this times the fresh "
                                    "count", low=1.0),
         "cycle": Param("compiled", "who runs CG and the V-cycle", kind=str,
@@ -101,10 +108,14 @@ class AmgCG(LinearSolver):
                         "coarse correction and one backward after, or a symmetric sweep (forward "
                         "and backward) on each side, pyamg's default", kind=str,
                         choices=("one-each-way", "symmetric")),
-        "hierarchy_from": Param("surrogate", "the matrix the hierarchy is built from: the "
-                                "sparse surrogate a PPE offers (the exact projection's Laplacian "
-                                "PPE), or the PPE matrix itself", kind=str,
-                                choices=("surrogate", "matrix")),
+        "hierarchy_from": Param("filtered", "the matrix the hierarchy is built from: the "
+                                "PPE matrix without its weak couplings (lumped into the "
+                                "diagonal), the sparse surrogate a PPE offers (the exact "
+                                "projection's Laplacian PPE), or the PPE matrix itself", kind=str,
+                                choices=("surrogate", "matrix", "filtered")),
+        "filter_threshold": Param(0.02, "with hierarchy_from = filtered: couplings weaker than "
+                                  "this times sqrt(a_ii a_jj) are lumped into the diagonal",
+                                  low=0.0, high=1.0),
     }
 
     def setup(self):
@@ -113,6 +124,7 @@ class AmgCG(LinearSolver):
         self._built_from = None
         self._age = 0
         self._fresh_iterations = 0
+        self.fallbacks = 0  # filtered hierarchies that did not precondition (see solve)
 
     def _build(self, matrix) -> None:
         with _seeded_global_random():
@@ -149,9 +161,12 @@ class AmgCG(LinearSolver):
         self._age = matrix["age"]
         self._fresh_iterations = matrix["fresh_iterations"]
 
-    def _source(self, matrix):
-        """What the hierarchy is built from (``hierarchy_from``)."""
-        if self.hierarchy_from == "surrogate" and isinstance(matrix, FactoredMatrix):
+    def _source(self, matrix, source=None):
+        """What the hierarchy is built from (``hierarchy_from``, or ``source``)."""
+        source = source or self.hierarchy_from
+        if source == "filtered":
+            return filtered(assembled(matrix), self.filter_threshold)
+        if source == "surrogate" and isinstance(matrix, FactoredMatrix):
             surrogate = matrix.surrogate()
             if surrogate is not None:
                 return surrogate
@@ -167,23 +182,35 @@ class AmgCG(LinearSolver):
         if rebuilt:  # a factored matrix is formed only here
             self._build(self._source(matrix))
         setup = time.perf_counter() - start
-        if self.cycle == "compiled":
-            x = np.array(x0, dtype=np.float64)
-            iterations = vcycle_cg(matrix, rhs, x, self._levels, self.tolerance,
-                                   self.max_iterations)
-        else:
-            residuals = []
-            x, _ = pyamg.krylov.cg(assembled(matrix), rhs, x0=x0, tol=self.tolerance,
-                                   maxiter=self.max_iterations,
-                                   M=self._hierarchy.aspreconditioner(cycle="V"),
-                                   residuals=residuals)
-            iterations = max(len(residuals) - 1, 0)
+        x, iterations = self._cg(matrix, rhs, x0)
+        norm_b = np.linalg.norm(rhs) or 1.0
+        residual = float(np.linalg.norm(rhs - matrix @ x) / norm_b)
+        if self.hierarchy_from == "filtered" and not residual <= 10.0 * self.tolerance:
+            # lumping negative couplings into the diagonal can cost the filtered matrix its
+            # definiteness, and the V-cycle its use as a CG preconditioner: this solve and the
+            # hierarchy fall back to the Laplacian surrogate (or the matrix itself)
+            self.fallbacks += 1
+            self._build(self._source(matrix, "surrogate"))
+            rebuilt = True
+            x, more = self._cg(matrix, rhs, x0)
+            iterations += more
+            residual = float(np.linalg.norm(rhs - matrix @ x) / norm_b)
         solve = time.perf_counter() - start - setup
         self._age += 1
         if rebuilt:
             self._fresh_iterations = max(iterations, 1)
         elif iterations > self.regrow_ratio * self._fresh_iterations:
             self._age = self.reuse_steps  # the next solve rebuilds
-        norm_b = np.linalg.norm(rhs) or 1.0
-        residual = float(np.linalg.norm(rhs - matrix @ x) / norm_b)
         return x, SolveInfo(iterations, residual, setup, solve)
+
+    def _cg(self, matrix, rhs, x0):
+        if self.cycle == "compiled":
+            x = np.array(x0, dtype=np.float64)
+            return x, vcycle_cg(matrix, rhs, x, self._levels, self.tolerance,
+                                self.max_iterations)
+        residuals = []
+        x, _ = pyamg.krylov.cg(assembled(matrix), rhs, x0=x0, tol=self.tolerance,
+                               maxiter=self.max_iterations,
+                               M=self._hierarchy.aspreconditioner(cycle="V"),
+                               residuals=residuals)
+        return x, max(len(residuals) - 1, 0)
