@@ -61,18 +61,19 @@ def test_projection_system_is_well_formed_and_its_pressure_reduces_the_divergenc
     # a projection that offers the correction's gradient offers the gradient model's own
     pressure = np.random.default_rng(3).random(sim.state.count) * sim.carries
     offered = sim.projection.correction_gradient(sim, pressure)
+    assert offered is not None or name != "exact"  # its rows were built by the assembly above
     if offered is not None:
         applied = sim.gradient.apply(sim.neighbourhood("gradient"), pressure, sim.fluid,
                                      sim.carries)
         assert offered.shape == applied.shape
         assert np.allclose(offered[sim.fluid], applied[sim.fluid], rtol=0,
                            atol=1e-12 * np.abs(applied[sim.fluid]).max())
-    # the divergence the source reads is the pair loop's at every target, rows or none
-    velocity = np.random.default_rng(4).standard_normal(sim.state.position.shape)
-    every = sim.carries & ~dirichlet
-    by_model = sim.gradient.divergence(sim.neighbourhood("gradient"), velocity, every,
-                                       sim.carries, sim.fluid) if offered is not None else None
-    if by_model is not None:
+        # the divergence the source reads is the pair loop's at every target, fluid (from
+        # the rows) and walls (by the pair loop) alike
+        velocity = np.random.default_rng(4).standard_normal(sim.state.position.shape)
+        every = sim.carries & ~dirichlet
+        by_model = sim.gradient.divergence(sim.neighbourhood("gradient"), velocity, every,
+                                           sim.carries, sim.fluid)
         by_projection = sim.projection.divergence(sim, velocity, every)
         assert np.allclose(by_projection, by_model, rtol=0, atol=1e-12 * np.abs(by_model).max())
         assert np.all(by_projection[~every] == 0.0) and (every & ~sim.fluid).any()

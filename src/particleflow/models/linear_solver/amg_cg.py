@@ -192,13 +192,15 @@ class AmgCG(LinearSolver):
             self.fallbacks += 1
             self._build(self._source(matrix, "surrogate"))
             rebuilt = True
-            x, more = self._cg(matrix, rhs, x0)
-            iterations += more
+            x, fresh = self._cg(matrix, rhs, x0)
+            iterations += fresh
             residual = float(np.linalg.norm(rhs - matrix @ x) / norm_b)
+        else:
+            fresh = iterations
         solve = time.perf_counter() - start - setup
         self._age += 1
-        if rebuilt:
-            self._fresh_iterations = max(iterations, 1)
+        if rebuilt:  # the count the new hierarchy itself took, not the failed first try's
+            self._fresh_iterations = max(fresh, 1)
         elif iterations > self.regrow_ratio * self._fresh_iterations:
             self._age = self.reuse_steps  # the next solve rebuilds
         return x, SolveInfo(iterations, residual, setup, solve)
