@@ -6,6 +6,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 from particleflow.cli import main
 
 HEADER = "id,variation,status,geometry.tank.baffles.h_over_d,geometry.tank.baffles.w_over_L,peak_P1_Pa,roof_hit,error\n"
@@ -84,3 +86,35 @@ def test_the_alternation_index_sees_a_see_saw_and_not_a_trend():
     see_saw = 100.0 + 5.0 * (-1.0) ** steps
     assert alternation(see_saw).shape == (48,)
     assert np.allclose(alternation(see_saw), 10.0)  # |+-5 - (-+5)| about the trend
+
+
+def _tool(name: str):
+    import importlib.util
+
+    path = Path(__file__).resolve().parents[1] / "tools" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(f"tool_{name}", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_sweep_time_projects_the_median_case_over_the_workers(tmp_path, capsys):
+    """docs/studies.md's projection of the 4 mm sweep: the steps' milliseconds up to the end
+    time, the median case, ceil(cases / workers) of them per worker; a run short of the end
+    time is refused with its name."""
+    tool = _tool("sweep_time")
+    for name, ms in (("a", 4.5e5), ("b", 9e5), ("c", 1.8e6)):
+        run = tmp_path / name
+        run.mkdir()
+        rows = [f"{k},{k * 0.5!r},{ms},5,1e-7,10,0" for k in range(1, 6)]  # t = 0.5 ... 2.5
+        (run / "steps.csv").write_text("step,time,ms_per_step,ppe_iterations,ppe_residual,"
+                                       "surface,escaped\n" + "\n".join(rows) + "\n")
+    runs = [str(tmp_path / name) for name in "abc"]
+    assert tool.main(runs + ["--until", "2.0", "--cases", "5", "--workers", "1", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "median case: 3600 s" in out  # b: four steps of 900 s to t = 2.0 s
+    hours = {int(line.split()[0]): float(line.split()[1]) for line in out.splitlines()[-2:]}
+    assert hours == {1: 5.0, 2: 3.0}
+    with pytest.raises(SystemExit):
+        tool.main(runs + ["--until", "3.0", "--cases", "5"])
+    assert "reach t = 2.500 s, not 3.0 s" in capsys.readouterr().err
