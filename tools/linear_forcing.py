@@ -7,6 +7,7 @@
         --still runs/linear4mm/still                      # half the amplitude, the same still run
     python tools/linear_forcing.py --split --keep runs/split8mm     # A and A/2: the linear part
     python tools/linear_forcing.py --split --keep runs/split8mm --analyse   # no runs, re-read
+    python tools/linear_forcing.py --split --keep runs/split8mm --analyse --nonlinear
 
 Runs the comparison case (particleflow.analysis.linear_sloshing: the paper's tank, d = 0.24 m,
 A = 20 mm, omega = omega_1 / 2, to 1.5 s) forced and still with the package defaults, takes the
@@ -22,7 +23,11 @@ response's part linear in the amplitude, 4 R(A/2) - R(A) (exact when the respons
 A^2 r2: a second-order effect such as the surface's own nonlinearity cancels, the scheme's
 linear errors stay), against theory at A. ``--analyse`` reads the runs kept in ``--keep``
 instead of running them. ``--smooth S`` also reports S-second moving
-means of the pressure (for display; the target is on raw values).
+means of the pressure (for display; the target is on raw values). ``--nonlinear`` also sets
+each response against the non-linear potential flow of the same case
+(particleflow.analysis.nonlinear_sloshing, order 3: what the water does without linear
+theory's approximation) and, with ``--split``, prints the two non-linear parts R(A) - 2 R(A/2),
+the run's and the potential flow's, every 0.1 s.
 """
 
 from __future__ import annotations
@@ -37,6 +42,7 @@ import numpy as np
 from particleflow.analysis.linear_sloshing import (AMPLITUDE, DEPTH, WIDTH, dynamic_pressure,
                                                    forced_overrides, response_errors,
                                                    surface_elevation)
+from particleflow.analysis.nonlinear_sloshing import simulate
 from particleflow.analysis.run_metrics import moving_mean
 from particleflow.analysis.sloshing_frequency import linear_frequency
 from particleflow.io.case_file import load_case
@@ -63,8 +69,26 @@ def _run(overrides, label, keep=None, analyse=False):
         return read_probes(folder)
 
 
-def _table(title, t, responses, amplitude, omega, ends, smooth):
-    """Errors of the response (forced less still, by probe) against theory at ``amplitude``."""
+def _linear_theory(t, amplitude, omega):
+    """Linear theory's series at the probes and the gauge, by name."""
+    theory = {name: dynamic_pressure(WIDTH, z, t, WIDTH, DEPTH, amplitude, omega)
+              for name, z in PROBES.items()}
+    theory["right_surface"] = surface_elevation(GAUGE_X, t, WIDTH, DEPTH, amplitude, omega)
+    return theory
+
+
+def _nonlinear_theory(t, amplitude, omega):
+    """The non-linear potential flow's series at the run's times, by name."""
+    solution = simulate(WIDTH, DEPTH, amplitude, omega, float(t[-1]) + 1e-3, gauges=[GAUGE_X],
+                        probes=[(WIDTH, z) for z in PROBES.values()])
+    series = {name: np.interp(t, solution.time, solution.pressure[:, k])
+              for k, name in enumerate(PROBES)}
+    series["right_surface"] = np.interp(t, solution.time, solution.elevation[:, 0])
+    return series
+
+
+def _table(title, t, responses, theory, ends, smooth):
+    """Errors of the response (forced less still, by probe) against ``theory`` (by name)."""
     print(f"# {title}; error / theory's largest value until " + " / ".join(f"{e} s" for e in ends))
     print("| quantity | theory's largest | " + " | ".join(f"until {e} s" for e in ends) + " |")
     print("|---|---|" + "---|" * len(ends))
@@ -74,14 +98,25 @@ def _table(title, t, responses, amplitude, omega, ends, smooth):
         print(f"| {label} | {np.abs(theory).max():.4g} {unit} | "
               + " | ".join(f"{e:.3f}" for e in errors) + " |")
 
-    for name, z in PROBES.items():
-        theory = dynamic_pressure(WIDTH, z, t, WIDTH, DEPTH, amplitude, omega)
-        row(f"{name} raw", responses[name], theory, "Pa")
+    for name in PROBES:
+        row(f"{name} raw", responses[name], theory[name], "Pa")
         if smooth > 0:
             row(f"{name} {smooth * 1e3:g} ms mean", moving_mean(t, responses[name], smooth),
-                theory, "Pa")
-    eta = surface_elevation(GAUGE_X, t, WIDTH, DEPTH, amplitude, omega)
-    row("elevation, right wall", responses["right_surface"], eta, "m")
+                theory[name], "Pa")
+    row("elevation, right wall", responses["right_surface"], theory["right_surface"], "m")
+
+
+def _nonlinear_parts(t, run_part, theory_part):
+    """R(A) - 2 R(A/2) of the run and of the potential flow, every 0.1 s (Pa; mm)."""
+    times = np.arange(0.1, t[-1] + 1e-9, 0.1)
+    index = np.searchsorted(t, times - 1e-9)
+    print("| | " + " | ".join(f"{x:.1f}" for x in times) + " s |")
+    print("|---|" + "---|" * len(times))
+    for name in list(PROBES) + ["right_surface"]:
+        scale = 1e3 if name == "right_surface" else 1.0
+        for label, part in (("run", run_part), ("potential flow", theory_part)):
+            print(f"| {name}, {label} | " + " | ".join(f"{scale * part[name][i]:.1f}"
+                                                      for i in index) + " |")
 
 
 def main(argv=None) -> int:
@@ -101,6 +136,8 @@ def main(argv=None) -> int:
                         "behind the tables")
     parser.add_argument("--analyse", action="store_true", help="read the runs kept in --keep "
                         "instead of running them")
+    parser.add_argument("--nonlinear", action="store_true", help="also against the non-linear "
+                        "potential flow (and, with --split, the non-linear parts)")
     args = parser.parse_args(argv)
     omega = 0.5 * linear_frequency(WIDTH, DEPTH)
     if args.amplitude <= 0.0:
@@ -124,18 +161,31 @@ def main(argv=None) -> int:
     response = {name: forced[name] - still[name][:len(t)] for name in names}
     ends = [e for e in ENDS if e <= args.end + 1e-9]
     case = f"l0 = {args.spacing} m, dt = {args.dt} s, omega = {omega:.4f} rad/s"
-    _table(f"{case}, A = {args.amplitude} m", t, response, args.amplitude, omega, ends,
-           args.smooth)
-    if half is not None:
-        halved = {name: half[name][:len(t)] - still[name][:len(t)] for name in names}
+    theories = [("linear theory", _linear_theory)]
+    if args.nonlinear:
+        theories.append(("the non-linear potential flow", _nonlinear_theory))
+    halved = ({name: half[name][:len(t)] - still[name][:len(t)] for name in names}
+              if half is not None else None)
+    for reference, theory in theories:
+        full = theory(t, args.amplitude, omega)
+        _table(f"{case}, A = {args.amplitude} m, against {reference}", t, response, full, ends,
+               args.smooth)
         print()
-        _table(f"{case}, A = {0.5 * args.amplitude} m", t, halved, 0.5 * args.amplitude, omega,
+        if halved is None:
+            continue
+        small = theory(t, 0.5 * args.amplitude, omega)
+        _table(f"{case}, A = {0.5 * args.amplitude} m, against {reference}", t, halved, small,
                ends, args.smooth)
         print()
-        _table(f"{case}, the part linear in A, 4 R(A/2) - R(A), against theory at A = "
+        _table(f"{case}, the part linear in A, 4 R(A/2) - R(A), against {reference} at A = "
                f"{args.amplitude} m", t, {name: 4.0 * halved[name] - response[name]
-                                          for name in names}, args.amplitude, omega, ends,
-               args.smooth)
+                                          for name in names}, full, ends, args.smooth)
+        print()
+        if reference != "linear theory":
+            print(f"# {case}: the non-linear part R(A) - 2 R(A/2), A = {args.amplitude} m "
+                  "(Pa; elevation mm)")
+            _nonlinear_parts(t, {name: response[name] - 2.0 * halved[name] for name in names},
+                             {name: full[name] - 2.0 * small[name] for name in names})
     return 0
 
 
