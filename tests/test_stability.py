@@ -74,3 +74,20 @@ def test_the_quintic_pair_weight_is_minus_r_dW_dr_beyond_its_peak_and_flat_insid
     assert np.allclose(w[q < PEAK], quintic(PEAK, 1.0))
     assert np.all(w[q >= 1.0] == 0.0)
     assert np.all(np.diff(w) <= 1e-9)
+
+
+def test_a_particle_wall_pulls_a_sliding_column_back_with_a_force_proportional_to_pressure():
+    """docs/validation.md, "What it is": eq. 4's fluid-wall pairs at one uniform pressure give
+    the column next to the wall a force along the wall, periodic in its slide against the
+    wall's rows (zero level with them and half a spacing off, odd about both) and restoring:
+    the gradient leans the way the column slid, the force -grad P / rho back."""
+    from particleflow.analysis.lattice_stiffness import wall_corrugation
+    from particleflow.models.gradient.quintic_pair import pair_weight_on_arrays as quintic
+
+    level, half = wall_corrugation(quintic, 2.8, 0.0), wall_corrugation(quintic, 2.8, 0.5)
+    assert abs(level).max() < 1e-12 and abs(half[1]) < 1e-12
+    along = [wall_corrugation(quintic, 2.8, s)[1] for s in (0.1, 0.25, 0.4, 0.6, 0.75, 0.9)]
+    assert all(a > 1e-4 for a in along[:3]) and np.allclose(along[3:], [-a for a in along[2::-1]])
+    # at P1's hydrostatic 1.84 kPa and l0 = 4 mm the largest pull, P / (rho l0) times the peak,
+    # is 0.12 m/s^2: above the gentle forcing's 0.07 m/s^2 along the wall there
+    assert 0.10 < 1840.0 / 1000.0 / 0.004 * max(along) < 0.14

@@ -72,3 +72,27 @@ def softest_mode(weight, re: float, samples: int = 41) -> tuple[float, tuple[flo
             if lowest < worst:
                 worst, where = lowest, (float(kx), float(ky))
     return float(worst), where
+
+
+def wall_corrugation(weight, re: float, shift: float, layers: int = 4) -> np.ndarray:
+    """Eq. 4's pair force on the fluid next to a flat particle wall, over P / l0 and with the
+    prefactor D / n0 of eq. 4: a square lattice of fluid and wall at one uniform pressure P,
+    the fluid (the particle's own column and the columns behind it) slid along the wall by
+    ``shift`` spacings against the wall's rows. (x: towards the wall; z: along it.)
+
+    With the rows level (``shift`` 0) every pair has a mirror and the force is zero; slid, the
+    wall's pairs lean along the wall and their sum, proportional to P, pushes the column back:
+    a wall periodic in the slide with the spacing as its period (docs/validation.md, "What it
+    is: the water next to the wall sticks to the wall's lattice")."""
+    reach = int(np.ceil(re)) + 1
+    n0 = lattice_weight_sum(weight, re)
+    force = np.zeros(2)
+    for column in range(-reach, layers + 1):
+        for row in range(-reach, reach + 1):
+            wall = column >= 1  # the wall's first layer one spacing from the particle
+            dx, dz = float(column), row - (shift if wall else 0.0)
+            r = np.hypot(dx, dz)
+            if column > layers or (column == 0 and row == 0) or not 0.0 < r < re:
+                continue
+            force += 2.0 * np.array([dx, dz]) / r**2 * float(np.asarray(weight(np.array([r]), re))[0])
+    return 2.0 / n0 * force  # D = 2 dimensions; (P_i + P_j) = 2 P
