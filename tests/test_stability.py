@@ -91,3 +91,11 @@ def test_a_particle_wall_pulls_a_sliding_column_back_with_a_force_proportional_t
     # at P1's hydrostatic 1.84 kPa and l0 = 4 mm the largest pull, P / (rho l0) times the peak,
     # is 0.12 m/s^2: above the gentle forcing's 0.07 m/s^2 along the wall there
     assert 0.10 < 1840.0 / 1000.0 / 0.004 * max(along) < 0.14
+
+
+def test_the_columns_beside_hold_a_sliding_column_as_the_walls_rows_do():
+    from particleflow.analysis.lattice_stiffness import column_stiffness
+    from particleflow.models.gradient.quintic_pair import pair_weight_on_arrays as quintic
+
+    fluid, wall = column_stiffness(quintic, 2.8)
+    assert fluid > 0.1 and wall > 0.1 and abs(fluid - wall) < 1e-9

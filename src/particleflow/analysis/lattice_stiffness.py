@@ -94,5 +94,32 @@ def wall_corrugation(weight, re: float, shift: float, layers: int = 4) -> np.nda
             r = np.hypot(dx, dz)
             if column > layers or (column == 0 and row == 0) or not 0.0 < r < re:
                 continue
-            force += 2.0 * np.array([dx, dz]) / r**2 * float(np.asarray(weight(np.array([r]), re))[0])
+            pair = float(np.asarray(weight(np.array([r]), re))[0])
+            force += 2.0 * np.array([dx, dz]) / r**2 * pair
     return 2.0 / n0 * force  # D = 2 dimensions; (P_i + P_j) = 2 P
+
+
+def column_stiffness(weight, re: float, layers: int = 4, step: float = 1e-4) -> tuple[float, float]:
+    """The along-wall stiffness of eq. 4's pairs on the fluid column next to a flat particle
+    wall, the column sliding alone (the fluid behind it and the wall at rest), at one uniform
+    pressure, in the sum's own units (sum_j 2 d/ds [dz_j w(r_j) / r_j^2]): the part of the fluid
+    pairs and the part of the wall pairs. Both positive: the columns beside hold a sliding
+    column as a wall's rows do."""
+    reach = int(np.ceil(re)) + 1
+
+    def along(shift, wall_side):
+        total = 0.0
+        for column in range(-reach, layers + 1):
+            if column == 0 or (column >= 1) != wall_side:
+                continue
+            for row in range(-reach, reach + 1):
+                dx, dz = float(column), row - shift
+                r = np.hypot(dx, dz)
+                if 0.0 < r < re:
+                    total += 2.0 * dz / r**2 * float(np.asarray(weight(np.array([r]), re))[0])
+        return total
+
+    def slope(wall_side):
+        return (along(step, wall_side) - along(-step, wall_side)) / (2.0 * step)
+
+    return slope(False), slope(True)
