@@ -20,10 +20,10 @@ Taylor series about z = d:
     W = sum_{m=1}^{M} sum_{l=0}^{M-m} eta^l / l! d^(l+1) phi^(m) / dz^(l+1)   at z = d
 
 Every product is kept to order M and no further (West et al.'s consistent ordering): the
-error is O((k eta)^(M+1)), and M = 1 is the linear solution. Products are formed on twice as many points as modes and projected back (no aliasing of quadratic terms).
-The wall pressure follows from Bernoulli's equation in the tank frame, p / rho = -phi_t -
-|grad phi|^2 / 2 - g (z - d) - (x - L/2) X'', its phi_t by central differences of the probe's
-potential in time.
+error is O((k eta)^(M+1)), and M = 1 is the linear solution. Products are formed on twice as
+many points as modes and projected back (no aliasing of quadratic terms). The wall pressure
+follows from Bernoulli's equation in the tank frame, p / rho = -phi_t - |grad phi|^2 / 2 -
+g (z - d) - (x - L/2) X'', its phi_t by central differences of the probe's potential in time.
 """
 
 from __future__ import annotations
