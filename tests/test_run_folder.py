@@ -189,3 +189,17 @@ def test_a_folder_that_is_not_a_run_is_refused_clearly(tmp_path, content):
         (tmp_path / "manifest.json").write_text(content)
     with pytest.raises(CaseError, match="holds no readable run"):
         RunFolder(tmp_path).manifest()
+
+
+def test_snapshot_at_finds_the_snapshot_of_a_time_and_names_the_nearest_otherwise(tmp_path):
+    from particleflow.io.run_folder import RunFolder
+
+    (tmp_path / "snapshots.pvd").write_text(
+        '<VTKFile type="Collection"><Collection>'
+        '<DataSet timestep="0.0" part="0" file="snapshots/snapshot_0000000.vtu"/>'
+        '<DataSet timestep="0.02" part="0" file="snapshots/snapshot_0000200.vtu"/>'
+        '</Collection></VTKFile>')
+    folder = RunFolder(tmp_path)
+    assert folder.snapshot_at(0.02) == tmp_path / "snapshots/snapshot_0000200.vtu"
+    with pytest.raises(ValueError, match="nearest 0.02 s"):
+        folder.snapshot_at(0.03)

@@ -15,39 +15,29 @@ no quadratic physics makes.
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import numpy as np
 
 from particleflow.analysis.linear_sloshing import DEPTH, WIDTH
 from particleflow.analysis.nonlinear_sloshing import simulate
-from particleflow.io.snapshots import read_index
+from particleflow.io.run_folder import RunFolder
 
 DENSITY, GRAVITY = 1000.0, 9.81
 
 
-def _motion(run: Path):
-    motion = json.loads((run / "manifest.json").read_text())["components"]["motion"]
+def forcing(run: Path) -> tuple[float, float]:
+    """A forced run's harmonic motion: (amplitude in m, omega in rad/s)."""
+    motion = RunFolder(run).manifest()["components"]["motion"]
     return float(motion["amplitude"]), float(motion["omega"])
-
-
-def _snapshot(run: Path, time: float) -> Path:
-    found = [(abs(t - time), run / name) for t, name in read_index(run)]
-    if not found:
-        raise ValueError(f"{run} holds no snapshots")
-    gap, path = min(found)
-    if gap > 1e-6:
-        raise ValueError(f"{run} has no snapshot at t = {time} s (nearest {gap:.4g} s off)")
-    return path
 
 
 def cell_means(run: Path, time: float, cell: float) -> np.ndarray:
     """The fluid's dynamic pressure averaged by cell (rows bottom up; NaN where empty)."""
     import meshio
 
-    amplitude, omega = _motion(run)
-    mesh = meshio.read(_snapshot(run, time))
+    amplitude, omega = forcing(run)
+    mesh = meshio.read(RunFolder(run).snapshot_at(time))
     fluid = mesh.point_data["kind"] == 0
     x = mesh.points[fluid, 0] - amplitude * (1.0 - np.cos(omega * time))
     z = mesh.points[fluid, 1]
@@ -72,7 +62,7 @@ def main(argv=None) -> int:
     try:
         fields = [cell_means(args.keep / name, args.time, args.cell)
                   for name in ("forced", "half", "still")]
-        amplitude, omega = _motion(args.keep / "forced")
+        amplitude, omega = forcing(args.keep / "forced")
     except (OSError, ValueError, KeyError) as error:
         parser.error(str(error))
     run_part = fields[0] - 2.0 * fields[1] + fields[2]

@@ -14,32 +14,29 @@ zero when the wall layer continues the fluid's field.
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import numpy as np
 
 from particleflow.analysis.linear_sloshing import DEPTH, WIDTH, modal_rates
-from particleflow.io.snapshots import read_index
+from particleflow.io.run_folder import RunFolder
+
+from nonlinear_field import forcing  # tools/, beside this file
 
 DENSITY, GRAVITY = 1000.0, 9.81
 FLUID, WALL = 0, 1
 
 
 def _case(run: Path):
-    manifest = json.loads((run / "manifest.json").read_text())
-    motion = manifest["components"]["motion"]
-    return (float(motion["amplitude"]), float(motion["omega"]),
-            float(manifest["case"]["case"]["spacing"]))
+    """(amplitude in m, omega in rad/s, spacing in m) of a forced run."""
+    amplitude, omega = forcing(run)
+    return amplitude, omega, float(RunFolder(run).manifest()["case"]["case"]["spacing"])
 
 
 def _mesh(run: Path, time: float):
     import meshio
 
-    for t, name in read_index(run):
-        if abs(t - time) < 1e-6:
-            return meshio.read(run / name)
-    raise ValueError(f"{run} has no snapshot at t = {time} s")
+    return meshio.read(RunFolder(run).snapshot_at(time))
 
 
 def potential_slide(heights, times, amplitude, omega, dt=1e-4):

@@ -74,6 +74,24 @@ def softest_mode(weight, re: float, samples: int = 41) -> tuple[float, tuple[flo
     return float(worst), where
 
 
+def _beside_wall(weight, re: float, layers: int, shift_of) -> tuple[np.ndarray, np.ndarray]:
+    """Eq. 4's pair sums, sum_j 2 r_ij w / |r_ij|^2, at a fluid particle next to a flat particle
+    wall of a square lattice (x towards the wall, its first layer one spacing away; z along
+    it), each column c displaced along the wall by ``shift_of(c)`` spacings relative to the
+    particle: (the fluid pairs' sum, the wall pairs' sum)."""
+    reach = int(np.ceil(re)) + 1
+    sums = np.zeros((2, 2))
+    for column in range(-reach, layers + 1):
+        for row in range(-reach, reach + 1):
+            dx, dz = float(column), row - shift_of(column)
+            r = np.hypot(dx, dz)
+            if (column == 0 and row == 0) or not 0.0 < r < re:
+                continue
+            pair = float(np.asarray(weight(np.array([r]), re))[0])
+            sums[int(column >= 1)] += 2.0 * np.array([dx, dz]) / r**2 * pair
+    return sums[0], sums[1]
+
+
 def wall_corrugation(weight, re: float, shift: float, layers: int = 4) -> np.ndarray:
     """Eq. 4's pair force on the fluid next to a flat particle wall, over P / l0 and with the
     prefactor D / n0 of eq. 4: a square lattice of fluid and wall at one uniform pressure P,
@@ -84,42 +102,20 @@ def wall_corrugation(weight, re: float, shift: float, layers: int = 4) -> np.nda
     wall's pairs lean along the wall and their sum, proportional to P, pushes the column back:
     a wall periodic in the slide with the spacing as its period (docs/validation.md, "What it
     is: the water next to the wall sticks to the wall's lattice")."""
-    reach = int(np.ceil(re)) + 1
-    n0 = lattice_weight_sum(weight, re)
-    force = np.zeros(2)
-    for column in range(-reach, layers + 1):
-        for row in range(-reach, reach + 1):
-            wall = column >= 1  # the wall's first layer one spacing from the particle
-            dx, dz = float(column), row - (shift if wall else 0.0)
-            r = np.hypot(dx, dz)
-            if column > layers or (column == 0 and row == 0) or not 0.0 < r < re:
-                continue
-            pair = float(np.asarray(weight(np.array([r]), re))[0])
-            force += 2.0 * np.array([dx, dz]) / r**2 * pair
-    return 2.0 / n0 * force  # D = 2 dimensions; (P_i + P_j) = 2 P
+    fluid, wall = _beside_wall(weight, re, layers, lambda column: shift if column >= 1 else 0.0)
+    return 2.0 / lattice_weight_sum(weight, re) * (fluid + wall)  # D = 2; P_i + P_j = 2 P
 
 
 def column_stiffness(weight, re: float, layers: int = 4, step: float = 1e-4) -> tuple[float, float]:
     """The along-wall stiffness of eq. 4's pairs on the fluid column next to a flat particle
     wall, the column sliding alone (the fluid behind it and the wall at rest), at one uniform
-    pressure, in the sum's own units (sum_j 2 d/ds [dz_j w(r_j) / r_j^2]): the part of the fluid
-    pairs and the part of the wall pairs. Both positive: the columns beside hold a sliding
-    column as a wall's rows do."""
-    reach = int(np.ceil(re)) + 1
+    pressure, in the sum's own units (d/ds of sum_j 2 dz_j w(r_j) / r_j^2): the part of the
+    fluid pairs and the part of the wall pairs. Both positive: the columns beside hold a
+    sliding column as a wall's rows do."""
+    def along(shift):
+        fluid, wall = _beside_wall(weight, re, layers,
+                                   lambda column: 0.0 if column == 0 else shift)
+        return np.array([fluid[1], wall[1]])
 
-    def along(shift, wall_side):
-        total = 0.0
-        for column in range(-reach, layers + 1):
-            if column == 0 or (column >= 1) != wall_side:
-                continue
-            for row in range(-reach, reach + 1):
-                dx, dz = float(column), row - shift
-                r = np.hypot(dx, dz)
-                if 0.0 < r < re:
-                    total += 2.0 * dz / r**2 * float(np.asarray(weight(np.array([r]), re))[0])
-        return total
-
-    def slope(wall_side):
-        return (along(step, wall_side) - along(-step, wall_side)) / (2.0 * step)
-
-    return slope(False), slope(True)
+    fluid, wall = (along(step) - along(-step)) / (2.0 * step)
+    return float(fluid), float(wall)

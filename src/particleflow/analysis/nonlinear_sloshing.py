@@ -151,6 +151,7 @@ def simulate(width, depth, amplitude, omega, end, gauges=(), probes=(), dt=5e-4,
     cell = width / grid.x.size
 
     def record(step, y):
+        """The series at ``step`` from state ``y``; returns d/dt y there (the next step's k1)."""
         change, potential = rates(time[step], y)
         eta, eta_t = grid.values @ y[:modes], grid.values @ change[:modes]
         energy[step] = 0.5 * density * cell * (np.dot(grid.values @ y[modes:], eta_t)
@@ -162,18 +163,18 @@ def simulate(width, depth, amplitude, omega, end, gauges=(), probes=(), dt=5e-4,
         else:
             kinetic[step] = 0.0
         volume[step] = y[0] * width
+        return change
 
-    record(0, state)
+    k1 = record(0, state)
     for step in range(steps):
         t = time[step]
-        k1, _ = rates(t, state)
         k2, _ = rates(t + 0.5 * dt, state + 0.5 * dt * k1)
         k3, _ = rates(t + 0.5 * dt, state + 0.5 * dt * k2)
         k4, _ = rates(t + dt, state + dt * k3)
         state = state + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         if not np.all(np.isfinite(state)):
             raise FloatingPointError(f"the HOS solution diverged at t = {time[step + 1]:.4f} s")
-        record(step + 1, state)
+        k1 = record(step + 1, state)
     phi_t = np.gradient(phi, dt, axis=0, edge_order=2)
     lever = (probes[:, 0] - 0.5 * width)[None, :]
     pressure = -density * (phi_t + kinetic + lever * forcing(time)[:, None])

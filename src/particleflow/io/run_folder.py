@@ -168,6 +168,16 @@ class RunFolder:
 
         return [(time, self.path / name) for time, name in read_index(self.path)]
 
+    def snapshot_at(self, time: float) -> Path:
+        """The snapshot written at ``time`` (s); ValueError naming the nearest if there is none."""
+        found = self.snapshots()
+        if not found:
+            raise ValueError(f"{self.path} holds no snapshots")
+        stamp, path = min(found, key=lambda entry: abs(entry[0] - time))
+        if abs(stamp - time) > 1e-6:
+            raise ValueError(f"{self.path} has no snapshot at t = {time} s (nearest {stamp:.4g} s)")
+        return path
+
     def plot(self, name: str) -> Path:
         """Where the run's plot ``name`` (pressure, elevation, snapshots) is drawn."""
         return self.plots_dir / f"{name}.png"
