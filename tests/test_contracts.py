@@ -263,6 +263,78 @@ def test_boundary_wall_pressure_from_the_fluid_is_exact_for_a_fluid_at_rest_in_i
     assert np.allclose(pressure[wet], field[wet], rtol=1e-9, atol=1e-6 * np.abs(field).max())
 
 
+def _images_case(name, overrides=()):
+    """The hydrostatic tank at 20 mm with boundary ``name``, roofed and full (images in all
+    four corners), its neighbours found; None when the model gives no images."""
+    from particleflow.io.case_file import build_simulation, load_case
+    from particleflow.scheme import stages
+
+    from cases import EXAMPLES
+
+    case = load_case(EXAMPLES / "hydrostatic.toml", [
+        "case.spacing=0.02", f"components.boundary.type={name}", "geometry.tank.roof=true",
+        "geometry.tank.height=0.24", "geometry.tank.fill_depth=0.24",
+        "output.progress_every=0", *overrides])
+    sim = build_simulation(case)
+    stages.move_walls(sim)
+    stages.neighbors(sim)
+    return sim if sim.boundary.images(sim) is not None else None
+
+
+@pytest.mark.parametrize("name", registered("boundary"))
+@settings(max_examples=6, deadline=None)
+@given(time=st.floats(0.0, 2.0), level=st.floats(-5e3, 5e3))
+def test_boundary_images_continue_a_fluid_at_rest_in_its_accelerating_frame(name, time, level):
+    # a wall of images carries the Neumann condition dP/dn = rho (g - a) . n across it: for
+    # the field of a fluid at rest in the surging tank, P = rho (g - a) . r + level, every
+    # image's pressure is that field at the image
+    from particleflow.scheme import stages
+
+    sim = _images_case(name, ["motion.type=harmonic", "motion.amplitude=0.01",
+                              "motion.omega=5.0"])
+    if sim is None:
+        return  # walls of particles: the wall-pressure contract above
+    sim.state.time = time
+    stages.move_walls(sim)
+    stages.neighbors(sim)
+    t = time + sim.settings.dt
+    acceleration = (sim.motion.rigid_transform(t + 1e-4, np.zeros((1, 2)))[1]
+                    - sim.motion.rigid_transform(t - 1e-4, np.zeros((1, 2)))[1])[0] / 2e-4
+    load = sim.settings.density * (sim.settings.gravity - acceleration)
+    sim.state.pressure[:] = sim.state.position @ load + level
+    points, pressure = sim.boundary.pressure_points(sim)
+    assert len(points) > 50
+    assert np.allclose(pressure, points @ load + level, rtol=1e-9,
+                       atol=1e-9 * (abs(level) + 1e3))
+
+
+@pytest.mark.parametrize("name", registered("boundary"))
+def test_boundary_images_make_the_exact_divergence_minus_the_gradients_transpose(name):
+    # <u, G P> = -<P, D u> over the fluid for any P and u, the walls at rest, no head (no
+    # gravity) and the exact projection alone (epsilon 0): the images' reflected velocity in D
+    # is the transpose of their columns in G, corners included
+    sim = _images_case(name, ["fluid.gravity=[0.0, 0.0]",
+                              "components.projection.stabilisation=0.0"])
+    if sim is None:
+        return
+    rng = np.random.default_rng(1)
+    fluid = sim.fluid
+    sim.state.position[fluid] += rng.uniform(-0.05, 0.05, (fluid.sum(), 2)) * 0.02
+    from particleflow.scheme import stages
+
+    stages.neighbors(sim)
+    pressure = np.where(fluid, rng.normal(size=sim.state.count), 0.0)
+    velocity = np.where(fluid[:, None], rng.normal(size=sim.state.velocity.shape), 0.0)
+    projection = sim.projection
+    projection.matrix(sim, np.zeros(sim.state.count, dtype=np.bool_))
+    gradient = projection.correction_gradient(sim, pressure)
+    divergence = projection.divergence(sim, velocity, fluid)
+    left = np.einsum("id,id->", velocity[fluid], gradient[fluid])
+    right = -np.dot(pressure[fluid], divergence[fluid])
+    assert abs(left - right) < 1e-10 * np.abs(velocity[fluid]).sum() * np.abs(
+        gradient[fluid]).max()
+
+
 @pytest.mark.parametrize("name", registered("collision"))
 def test_collision_keeps_separated_pairs_and_never_brings_pairs_closer(name):
     points = np.array([[0.0, 0.0], [0.3 * SPACING, 0.0], [5 * SPACING, 0.0], [6 * SPACING, 0.0]])

@@ -202,6 +202,33 @@ class Boundary(Component):
         Galerkin-reduced system T^T A T P = T^T (b - A h)."""
         return None
 
+    #: whether the pressure sees the walls only through :meth:`images` (a projection that
+    #: takes image pairs is then required)
+    needs_images = False
+
+    def configure(self, geometry: dict, spacing: float) -> None:
+        """Read the case's validated ``geometry`` table before the particles are laid out
+        (a wall model that needs the walls' shape, not only their particles); refuse a
+        geometry it cannot represent with a CaseError."""
+
+    def images(self, sim):
+        """This step's mirror-image pairs (:class:`particleflow.core.images.ImagePairs`), or
+        None (the default): the walls' particles carry the pressure."""
+        return None
+
+    def shows_pressure(self, kind: np.ndarray) -> np.ndarray:
+        """Mask of the particles whose pressure the probes read: the carriers by default."""
+        return self.carries_pressure(kind)
+
+    def pressure_points(self, sim):
+        """Points beyond the particles that carry a pressure the probes should read, as
+        ``(positions, pressures)`` (a wall's mirror images), or None (the default)."""
+        return None
+
+    def show_pressure(self, sim) -> None:
+        """After each solve, set the pressure of shown particles that carry none (a wall
+        whose pressure the fluid's images give); nothing by default."""
+
 
 class Collision(Component):
     """Correction of the velocities of pairs that come too close (in place)."""
@@ -245,6 +272,14 @@ class Projection(Component):
     def correction_gradient(self, sim, pressure: np.ndarray) -> np.ndarray | None:
         """<grad P> at every particle for the correction, from what this step's :meth:`matrix`
         already built, or None (the correction then applies the gradient model itself)."""
+        return None
+
+    #: whether :meth:`matrix` takes a boundary's mirror-image pairs (Boundary.images)
+    takes_images = False
+
+    def rhs_offset(self, sim, dirichlet: np.ndarray) -> np.ndarray | None:
+        """What this step's :meth:`matrix` adds to the PPE's right-hand side over the rows (the
+        images' heads: the known part of an affine pressure), or None."""
         return None
 
 

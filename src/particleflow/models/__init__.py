@@ -2,6 +2,7 @@
 
 from ..core.hookspecs import hookimpl
 from .boundary.extrapolated import ExtrapolatedWallBoundary
+from .boundary.mirror import MirrorBoundary
 from .boundary.wall_dummy import WallDummyBoundary
 from .collision.dynamic_stabilisation import DynamicStabilisation
 from .collision.koshizuka import KoshizukaCollision
@@ -48,7 +49,7 @@ BUILTINS = (
     ErrorCompensatingSource,
     VectorFSurface, NumberDensitySurface, CombinedSurface,
     ZeroSurfacePressure, ExtrapolatedSurfacePressure,
-    WallDummyBoundary, ExtrapolatedWallBoundary,
+    WallDummyBoundary, ExtrapolatedWallBoundary, MirrorBoundary,
     KoshizukaCollision, NoCollision, DynamicStabilisation,
     AmgCG, CG, DirectSolver,
     FixedMotion, HarmonicMotion, RollMotion, TabulatedMotion,

@@ -46,9 +46,14 @@ class PressureProbe(Probe):
     def read(self, simulation) -> float:
         state = simulation.state
         point = self.point(simulation)
-        carriers = simulation.carries
+        carriers = simulation.pressure_readers
         if state.face.any():  # beside a plate only its own side's face
             carriers = carriers & seen_from(point, state.position, state.face, state.face_offset,
                                             simulation.plate_normal(state.time))
-        return float(weighted_average(state.position, state.pressure, carriers, point,
-                                      self.radius))
+        position, pressure = state.position, state.pressure
+        beyond = simulation.boundary.pressure_points(simulation)
+        if beyond is not None:  # a wall of images: the average sees both sides of the wall
+            position = np.concatenate([position[carriers], beyond[0]])
+            pressure = np.concatenate([pressure[carriers], beyond[1]])
+            carriers = np.ones(pressure.size, dtype=np.bool_)
+        return float(weighted_average(position, pressure, carriers, point, self.radius))

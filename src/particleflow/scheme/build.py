@@ -36,6 +36,7 @@ def build_simulation(case, registry: Registry | None = None):
     spacing = v["case"]["spacing"]
     radii = {use: ratio * spacing for use, ratio in v["influence_radius"].items()}
     components = fresh_components(case, registry)
+    components["boundary"].configure(v["geometry"], spacing)
     wall_layers, dummy_layers = components["boundary"].layers(spacing, radii)
     check_memory(v, wall_layers + dummy_layers)
     position, kind, face, face_offset = layout(v["geometry"], spacing, wall_layers,

@@ -24,7 +24,7 @@ import numba as nb
 import numpy as np
 import scipy.sparse as sp
 
-from ..core.errors import SimulationError
+from ..core.errors import CaseError, SimulationError
 from ..core.interfaces import CollisionInputs, SourceInputs, SurfaceInputs, WallInputs
 from ..core.sparse import FactoredMatrix
 from ..core.loops import neighbours_of, number_density, number_density_rate
@@ -170,6 +170,10 @@ def pressure(sim) -> None:
     """
     state, s = sim.state, sim.settings
     start = time.perf_counter()
+    if sim.boundary.needs_images and not sim.projection.takes_images:
+        raise CaseError("components.boundary.type",
+                        f"{sim.boundary.name!r} walls need a projection that takes their mirror "
+                        f"images ('exact'), not {sim.projection.name!r}")
     sim.gradient.prepare_step(sim)
     rows = sim.pressure_particles
     dirichlet = state.surface & ~sim.fluid & ~sim.waterline
@@ -193,6 +197,9 @@ def pressure(sim) -> None:
         lambda: neighbours_of(state.position, sim.neighbors, s.radii["number_density"],
                               sim.kernel, state.surface & sim.fluid))
     rhs = np.where(free, -np.asarray(sim.source.rhs(inputs))[rows], 0.0)
+    offset = sim.projection.rhs_offset(sim, dirichlet)
+    if offset is not None:
+        rhs += np.where(free, offset, 0.0)
     if s.compressibility > 0.0:
         shift = s.density * s.compressibility / s.dt**2
         if matrix.gram is None:  # the shift where the entries are, as before the factoring
@@ -220,6 +227,7 @@ def pressure(sim) -> None:
     if s.clamp_negative_pressure:
         np.maximum(result, 0.0, out=result)
     state.pressure = result
+    sim.boundary.show_pressure(sim)
 
 
 def correction(sim) -> None:

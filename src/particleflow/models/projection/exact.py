@@ -24,9 +24,11 @@ import numpy as np
 import scipy.sparse as sp
 
 from ...core.errors import CaseError
+from ...core.images import distance_weights, merged_rows
 from ...core.interfaces import Projection
 from ...core.params import Param
 from ...core.sparse import FactoredMatrix
+from ...core.specialise import specialise
 from ..gradient.momentum_conserving import rows_divergence, rows_product
 from .laplacian import LaplacianProjection
 
@@ -101,11 +103,20 @@ class ExactProjection(Projection):
                  "the Laplacian as the divergence of the gradient, cf. Khayyer & Gotoh 2010/2011,"
                  " Duan et al. 2019; docs/theory.md")
     params = {"stabilisation": Param(0.1, "epsilon: share of the Laplacian model's matrix in "
-                                          "the blend with -D G", low=0.0, high=1.0)}
+                                          "the blend with -D G", low=0.0, high=1.0),
+              "blend": Param("pressure", "what the Laplacian's share acts on: 'pressure' "
+                                         "(the blended matrix takes the whole source) or "
+                                         "'increment' (only the pressure's change from the "
+                                         "last step: a steady state is the exact projection's)",
+                             kind=str, choices=("pressure", "increment"))}
+
+    takes_images = True
 
     def __init__(self, **values):
         super().__init__(**values)
-        self._gradient = None  # (step key, G by rows) for this pressure stage
+        # (step key, G by rows, the image pairs' (pairs, vectors, head part of G P) or None)
+        self._gradient = None
+        self._offset = None  # (step key, the images' part of the right-hand side)
 
     @staticmethod
     def _pair_weight(sim):
@@ -118,15 +129,62 @@ class ExactProjection(Projection):
                             f"{sim.gradient.name!r}")
         return pair_weight(sim.kernel)
 
+    @staticmethod
+    def _key(sim):
+        return (sim.state.step, id(sim.neighbors))
+
     def _gradient_rows(self, sim):
-        """G by rows for this step's positions (built once per pressure stage)."""
-        key = (sim.state.step, id(sim.neighbors))
+        """G by rows for this step's positions (built once per pressure stage), with the
+        boundary's image pairs appended."""
+        key = self._key(sim)
         if self._gradient is not None and self._gradient[0] == key:
             return self._gradient[1]
-        self._pair_weight(sim)
-        rows = sim.gradient.matrix_rows(sim.neighbourhood("gradient"), sim.fluid, sim.carries)
-        self._gradient = (key, rows)
+        weight = self._pair_weight(sim)
+        hood = sim.neighbourhood("gradient")
+        rows = sim.gradient.matrix_rows(hood, sim.fluid, sim.carries)
+        images = sim.boundary.images(sim)
+        extra = None
+        if images is not None:
+            if getattr(sim.gradient, "correction", "none") != "none":
+                raise CaseError("components.gradient.correction",
+                                "mirror images take eq. 4's plain pair form; a renormalised "
+                                "gradient's pair matrices are not defined across a wall")
+            pairs = images.within(hood.re)
+            count, dim = hood.position.shape
+            vector = (hood.dimensions / hood.n0) * pairs.offset * (
+                specialise(distance_weights, weight)(pairs.distance, hood.re)
+                / np.maximum(pairs.distance, 1e-300) ** 2)[:, None]
+            rows = merged_rows(*rows, pairs.starts(count), pairs.source, vector)
+            head = np.column_stack([np.bincount(pairs.owner, weights=vector[:, d] * pairs.head,
+                                                minlength=count) for d in range(dim)])
+            extra = (pairs, vector, head)
+        self._gradient = (key, rows, extra)
         return rows
+
+    def _image_laplacian(self, sim, dirichlet, anchored):
+        """The images' part of the Laplacian model's matrix (eq. 5's pairs with P_m = P_k +
+        h_m) over the free rows, and its known part on the right-hand side; None without
+        images."""
+        images = sim.boundary.images(sim)
+        if images is None:
+            return None
+        hood = sim.neighbourhood("laplacian")
+        pairs = images.within(hood.re)
+        coefficient = (2.0 * hood.dimensions / (hood.n0 * hood.lam)) * specialise(
+            distance_weights, hood.kernel.weight)(pairs.distance, hood.re)
+        row_of = sim.pressure_row
+        free = ~dirichlet[pairs.owner]
+        coupled = free & ~dirichlet[pairs.source]
+        size = sim.pressure_particles.size
+        here, there = row_of[pairs.owner], row_of[pairs.source]
+        matrix = sp.csr_matrix(
+            (np.concatenate([coefficient[free], -coefficient[coupled]]),
+             (np.concatenate([here[free], here[coupled]]),
+              np.concatenate([here[free], there[coupled]]))), shape=(size, size))
+        anchored[here[free & dirichlet[pairs.source]]] = True
+        offset = np.bincount(here[free], weights=(coefficient * pairs.head)[free],
+                             minlength=size)
+        return matrix, offset
 
     def matrix(self, sim, dirichlet):
         """A as a :class:`FactoredMatrix`: U = sqrt(1 - epsilon) G_f, V = epsilon A_lap, the
@@ -141,11 +199,34 @@ class ExactProjection(Projection):
             np.sqrt(1.0 - self.stabilisation))
         size = rows.size
         gram = sp.csr_matrix((data, indices, indptr), shape=(indptr.size - 1, size))
+        extra = self._gradient[2]
+        offset = None
+        increment = self.blend == "increment" and 0.0 < self.stabilisation < 1.0
+        if extra is not None and self.stabilisation < 1.0:
+            # G P + g_h is affine in P: its (1 - epsilon) share, or all of it when the blend
+            # acts on the increment, moves to the right-hand side
+            owns = np.diff(start) > 0
+            share = 1.0 / np.sqrt(1.0 - self.stabilisation) if increment else np.sqrt(
+                1.0 - self.stabilisation)
+            offset = -share * (gram.T @ extra[2][owns].ravel())
         scale = float(column_square[~boundary].mean()) if (~boundary).any() else 1.0
         diagonal = np.where(boundary, (1.0 - self.stabilisation) * scale, 0.0)
         if self.stabilisation > 0.0:
             laplacian, laplacian_anchored = LaplacianProjection().matrix(sim, dirichlet)
+            images = self._image_laplacian(sim, dirichlet, laplacian_anchored)
+            if images is not None:
+                laplacian = laplacian + images[0]
+                if not increment:  # in the increment the heads cancel
+                    part = self.stabilisation * images[1]
+                    offset = part if offset is None else offset + part
             rest = laplacian * self.stabilisation
+            if increment:
+                # epsilon (L - G^T G) P^n: the blend then differs from -D G only in how fast
+                # the pressure may change, and a steady pressure is the exact projection's
+                last = np.where(boundary, 0.0, sim.state.ppe_pressure[rows])
+                lag = rest @ last - self.stabilisation / (1.0 - self.stabilisation) * (
+                    gram.T @ (gram @ last))
+                offset = lag if offset is None else offset + lag
             anchored |= laplacian_anchored
         else:
             rest = sp.csr_matrix((size, size))
@@ -154,7 +235,24 @@ class ExactProjection(Projection):
         # the Laplacian PPE alone, V / epsilon, is where a preconditioner is built cheaply
         surrogate_scale = (1.0 / self.stabilisation
                            if 0.0 < self.stabilisation < 1.0 else None)
+        self._offset = (self._key(sim), offset)
         return FactoredMatrix(gram, rest, diagonal, surrogate_scale=surrogate_scale), anchored
+
+    def _mirrored_share(self) -> float:
+        """How much of the images' reflected velocity the divergence takes: all of it but the
+        Laplacian's share epsilon of the 'pressure' blend, which sees the images' velocity
+        continued evenly (u_m = u_k) as the approximate projection's interior divergence does,
+        the wall's flux being in its Neumann heads: still water then solves both parts of
+        the blend, where the reflected jump made the Laplacian's part 10 % too much pressure
+        at the floor (docs/theory.md, "A wall of mirror images")."""
+        return 1.0 - self.stabilisation if self.blend == "pressure" else 1.0
+
+    def rhs_offset(self, sim, dirichlet):
+        """The images' heads on the right-hand side: -(1 - epsilon) G^T g_h + epsilon h_lap
+        (g_h: the heads' part of G P; h_lap: of the Laplacian), None without images."""
+        if self._offset is None or self._offset[0] != self._key(sim):
+            return None
+        return self._offset[1]
 
     def correction_gradient(self, sim, pressure):
         """G P from the rows :meth:`matrix` built this step: the very operator whose normal
@@ -165,12 +263,14 @@ class ExactProjection(Projection):
         if rows is None:
             return None
         start, column, vector = rows
-        return rows_product(start, column, vector, np.ascontiguousarray(pressure, dtype=np.float64))
+        gradient = rows_product(start, column, vector,
+                                np.ascontiguousarray(pressure, dtype=np.float64))
+        extra = self._gradient[2]
+        return gradient if extra is None else gradient + extra[2]
 
     def _step_rows(self, sim):
         """G by rows if :meth:`matrix` built them at this step's positions, else None."""
-        key = (sim.state.step, id(sim.neighbors))
-        if self._gradient is None or self._gradient[0] != key:
+        if self._gradient is None or self._gradient[0] != self._key(sim):
             return None
         return self._gradient[1]
 
@@ -180,6 +280,8 @@ class ExactProjection(Projection):
         walls, which have no row of G) by the gradient model's pair loop."""
         self._pair_weight(sim)
         rows = self._step_rows(sim)
+        if rows is None and sim.boundary.images(sim) is not None:
+            rows = self._gradient_rows(sim)  # the images exist only in the rows
         hood = sim.neighbourhood("gradient")
         if rows is None:
             return sim.gradient.divergence(hood, velocity, target, sim.carries, sim.fluid)
@@ -187,6 +289,11 @@ class ExactProjection(Projection):
         velocity = np.ascontiguousarray(velocity, dtype=np.float64)
         target = np.asarray(target, dtype=np.bool_)
         out = rows_divergence(start, column, vector, velocity, target)
+        extra = self._gradient[2]
+        if extra is not None:
+            pairs, pair_vector, _ = extra
+            out += np.where(target, self._mirrored_share() * pairs.divergence_term(
+                pair_vector, velocity), 0.0)
         rest = target & (np.diff(start) == 0)
         if rest.any():
             out[rest] = sim.gradient.divergence(hood, velocity, rest, sim.carries,

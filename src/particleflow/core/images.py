@@ -1,0 +1,101 @@
+"""Mirror images of the fluid across the walls, as extra pairs of the pressure operators.
+
+A boundary model that represents a wall by images (models/boundary/mirror.py) gives, each step,
+the pairs (i, m) of a fluid particle i and the image m of a fluid particle k (its source)
+within reach of i. An image carries its source's pressure plus the wall's head,
+P_m = P_k + h_m (the Neumann condition dP/dn = rho (g - a) . n integrated across the wall), and
+its source's velocity reflected in the moving wall, u_m = R (u_k - u_w) + u_w (free slip, no
+penetration). The exact projection (models/projection/exact.py) adds the pairs to its rows of
+eq. 4's gradient; -G^T is then the divergence of the mirrored velocity, and the images slide
+with the fluid, so a column sliding along the wall meets no lattice of wall rows
+(docs/theory.md, "A wall of mirror images").
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba as nb
+import numpy as np
+
+
+@dataclass
+class ImagePairs:
+    """Pairs of fluid particles and images within ``reach`` of them, sorted by ``owner``.
+
+    ``offset``: r_m - r_i (m); ``head``: P_m - P_k (Pa); ``reflection``: the linear part R of
+    the image's reflection (dim x dim per pair); ``wall_velocity``: u_w at the wall between
+    the source and its image (m/s)."""
+
+    owner: np.ndarray
+    source: np.ndarray
+    offset: np.ndarray
+    head: np.ndarray
+    reflection: np.ndarray
+    wall_velocity: np.ndarray
+    reach: float
+
+    @property
+    def distance(self) -> np.ndarray:
+        return np.sqrt(np.einsum("ed,ed->e", self.offset, self.offset))
+
+    def within(self, radius: float) -> "ImagePairs":
+        """The pairs closer than ``radius``."""
+        keep = self.distance < radius
+        return ImagePairs(self.owner[keep], self.source[keep], self.offset[keep],
+                          self.head[keep], self.reflection[keep], self.wall_velocity[keep],
+                          min(radius, self.reach))
+
+    def starts(self, count: int) -> np.ndarray:
+        """Where each particle's pairs begin (CSR offsets over ``count`` particles)."""
+        return np.concatenate([[0], np.cumsum(np.bincount(self.owner, minlength=count))])
+
+    def divergence_term(self, vector: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+        """sum over i's pairs of vector . (R - I)(u_k - u_w): the mirrored velocity's part of
+        the divergence that the gradient's transpose, taking u_m = u_k, leaves out."""
+        relative = velocity[self.source] - self.wall_velocity
+        turned = np.einsum("eab,eb->ea", self.reflection, relative) - relative
+        return np.bincount(self.owner, weights=np.einsum("ed,ed->e", vector, turned),
+                           minlength=velocity.shape[0])
+
+
+@nb.njit(cache=True)
+def merged_rows(start, column, vector, image_start, image_column, image_vector):
+    """G by rows with the image pairs appended to each particle's row: an image entry's
+    column is its source (P_m = P_k + head), and its vector joins the row's own entry (the
+    P_i of the pair sum). Rows without entries stay empty (a particle with image pairs has a
+    row: it is a fluid target)."""
+    n = start.size - 1
+    dim = vector.shape[1]
+    merged_start = np.zeros(n + 1, dtype=np.int64)
+    for i in range(n):
+        extra = image_start[i + 1] - image_start[i] if start[i + 1] > start[i] else 0
+        merged_start[i + 1] = merged_start[i] + start[i + 1] - start[i] + extra
+    merged_column = np.empty(merged_start[n], dtype=np.int64)
+    merged_vector = np.empty((merged_start[n], dim))
+    for i in range(n):
+        slot = merged_start[i]
+        if start[i + 1] == start[i]:
+            continue
+        own = slot
+        for e in range(start[i], start[i + 1]):
+            merged_column[slot] = column[e]
+            for d in range(dim):
+                merged_vector[slot, d] = vector[e, d]
+            slot += 1
+        for e in range(image_start[i], image_start[i + 1]):
+            merged_column[slot] = image_column[e]
+            for d in range(dim):
+                merged_vector[slot, d] = image_vector[e, d]
+                merged_vector[own, d] += image_vector[e, d]
+            slot += 1
+    return merged_start, merged_column, merged_vector
+
+
+@nb.njit(parallel=True)  # cached through core.specialise
+def distance_weights(distance, re, w):
+    """w(r, re) of the bound weight at each distance."""
+    out = np.empty(distance.size)
+    for e in nb.prange(distance.size):
+        out[e] = w(distance[e], re)
+    return out

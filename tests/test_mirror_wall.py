@@ -1,0 +1,120 @@
+"""The mirror wall: the tank's walls seen by the pressure through images of the fluid.
+
+What it is for (docs/validation.md, "A wall of mirror images"): with pressure-carrying wall
+particles, eq. 4's pair sums at a fluid particle lean along the wall when the fluid has slid
+against the wall's rows, and the water next to the wall stuck to them; the images slide with
+the fluid, so a uniform pressure pushes no slid column along the wall and a slide along the
+wall is no divergence. The images' own contracts (heads, the transpose) are in
+tests/test_contracts.py, for every boundary that gives images."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from particleflow.core.errors import CaseError
+from particleflow.io.case_file import build_simulation, load_case
+from particleflow.scheme import stages
+from particleflow.scheme.simulation import single_threaded_blas
+
+from cases import EXAMPLES
+
+#: the hydrostatic tank at 20 mm, roofed and full to 0.24 m, so images fill all four corners
+FULL = ["case.spacing=0.02", "geometry.tank.roof=true", "geometry.tank.height=0.24",
+        "geometry.tank.fill_depth=0.24", "output.progress_every=0"]
+
+
+def _ready(boundary: str, overrides=(), slide: float = 0.0, jitter: float = 0.0,
+           seed: int = 0):
+    """A simulation with its neighbours found and the fluid slid along x by ``slide`` l0 and
+    jittered by up to ``jitter`` l0, just before the pressure stage."""
+    case = load_case(EXAMPLES / "hydrostatic.toml",
+                     [f"components.boundary.type={boundary}", *FULL, *overrides])
+    sim = build_simulation(case)
+    state = sim.state
+    spacing = sim.settings.spacing
+    fluid = sim.fluid
+    state.position[fluid] += np.random.default_rng(seed).uniform(
+        -jitter, jitter, (fluid.sum(), 2)) * spacing
+    state.position[fluid, 0] += slide * spacing  # along the floor, less than its gap to the wall
+    stages.neighbors(sim)
+    return sim
+
+
+def _inner(sim, reach: float) -> np.ndarray:
+    """Fluid rows farther than ``reach`` from the side walls and the roof, near the floor."""
+    x, y = sim.state.position[:, 0], sim.state.position[:, 1]
+    return sim.fluid & (x > reach) & (x < 0.2 - reach) & (y < reach)
+
+
+@pytest.mark.parametrize("slide", [0.0, 0.37])
+def test_a_uniform_pressure_pushes_no_slid_column_along_the_floor(slide):
+    # no gravity, so no head: P = 1 everywhere on a regular lattice slid along the floor; the
+    # fluid's own pairs balance along it, and so do the images (the fluid's reflection), but
+    # not the wall rows the fluid has slid against
+    along = {}
+    for boundary in ("mirror", "wall-dummy"):
+        sim = _ready(boundary, ["fluid.gravity=[0.0, 0.0]"], slide=slide)
+        sim.state.pressure[:] = np.where(sim.carries, 1.0, 0.0)
+        projection = sim.projection
+        projection._gradient_rows(sim)
+        force = projection.correction_gradient(sim, sim.state.pressure)
+        inner = _inner(sim, 3 * sim.settings.spacing)
+        # the part of the force from the fluid alone, the same in both models
+        hood = sim.neighbourhood("gradient")
+        own = sim.gradient.apply(hood, np.where(sim.fluid, 1.0, 0.0), sim.fluid, sim.fluid)
+        along[boundary] = np.abs(force[inner, 0] - own[inner, 0]).max()
+    assert along["mirror"] < 1e-9
+    if slide:
+        assert along["wall-dummy"] > 1e3 * max(along["mirror"], 1e-12)
+
+
+def test_a_slide_along_the_floor_has_no_divergence_at_the_floor():
+    sims = {b: _ready(b, ["components.projection.stabilisation=0.0"], slide=0.37, jitter=0.05)
+            for b in ("mirror", "wall-dummy")}
+    divergence = {}
+    for boundary, sim in sims.items():
+        velocity = np.zeros_like(sim.state.velocity)
+        velocity[sim.fluid, 0] = 0.1  # the fluid slides along the floor, the tank at rest
+        out = sim.projection.divergence(sim, velocity, sim.fluid)
+        divergence[boundary] = np.abs(out[_inner(sim, 3 * sim.settings.spacing)]).max()
+    assert divergence["mirror"] < 1e-9
+    assert divergence["wall-dummy"] > 1e3 * max(divergence["mirror"], 1e-12)
+
+
+@pytest.mark.parametrize("blend", ["pressure", "increment"])
+def test_still_water_between_mirror_walls_stays_hydrostatic(blend):
+    # 0.2 m x 0.2 m at 20 mm, 200 steps of 1 ms (measured: 2.0e-4 m/s and 1960 Pa at the
+    # bottom both ways, against 1.8e-3 m/s and 1930 Pa with wall-dummy walls); with the
+    # Laplacian's share acting on the pressure the walls' heads and the source disagree at the
+    # floor (10 % too much pressure at the bottom), which 'pressure' avoids only with epsilon 0
+    epsilon = 0.0 if blend == "pressure" else 0.1
+    case = load_case(EXAMPLES / "hydrostatic.toml", [
+        "components.boundary.type=mirror", "case.spacing=0.02", "time.end=0.2",
+        f"components.projection.blend={blend}",
+        f"components.projection.stabilisation={epsilon}", "output.progress_every=0"])
+    sim = build_simulation(case)
+    with single_threaded_blas():
+        while not sim.finished:
+            sim.step()
+    fluid = sim.fluid
+    speed = np.linalg.norm(sim.state.velocity[fluid], axis=1).mean()
+    assert speed < 5e-4
+    depth = case.values["geometry"]["tank"]["fill_depth"]
+    expected = sim.settings.density * 9.81 * depth
+    assert abs(sim.probe_values[0] - expected) < 0.01 * expected
+    y = sim.state.position[fluid, 1]
+    hydrostatic = sim.settings.density * 9.81 * (depth - y)
+    assert np.abs(sim.state.pressure[fluid] - hydrostatic).max() < 0.03 * expected
+
+
+def test_mirror_walls_refuse_baffles_and_an_approximate_projection():
+    with pytest.raises(CaseError, match="baffle"):
+        build_simulation(load_case(EXAMPLES / "fig4" / "baffles_h0.4_w0.4.toml",
+                                   ["components.boundary.type=mirror"]))
+    case = load_case(EXAMPLES / "hydrostatic.toml", [
+        "components.boundary.type=mirror", "components.projection.type=laplacian",
+        "case.spacing=0.02", "output.progress_every=0"])
+    sim = build_simulation(case)
+    with pytest.raises(CaseError, match="exact"):
+        sim.step()
