@@ -108,13 +108,37 @@ def test_still_water_between_mirror_walls_stays_hydrostatic(blend):
     assert np.abs(sim.state.pressure[fluid] - hydrostatic).max() < 0.03 * expected
 
 
-def test_mirror_walls_refuse_baffles_and_an_approximate_projection():
-    with pytest.raises(CaseError, match="baffle"):
-        build_simulation(load_case(EXAMPLES / "fig4" / "baffles_h0.4_w0.4.toml",
-                                   ["components.boundary.type=mirror"]))
+def test_mirror_walls_refuse_an_approximate_projection():
     case = load_case(EXAMPLES / "hydrostatic.toml", [
         "components.boundary.type=mirror", "components.projection.type=laplacian",
         "case.spacing=0.02", "output.progress_every=0"])
     sim = build_simulation(case)
     with pytest.raises(CaseError, match="exact"):
         sim.step()
+
+
+def test_baffle_plates_between_mirror_walls_carry_the_water_at_rest():
+    # the paper's tank at 16 mm with the h/d 0.4, w/L 0.4 plates, still, 0.3 s: the plates'
+    # particles are the only solid carriers, the water stays at rest and P1 (under the
+    # plate, beside the wall the plate joins) reads the hydrostatic pressure (measured:
+    # 6.7e-4 m/s and 1838.0 Pa against 1839.4; wall-dummy walls 8.6e-4 m/s, 1840.4 Pa)
+    case = load_case(EXAMPLES / "fig4" / "baffles_h0.4_w0.4.toml", [
+        "components.boundary.type=mirror", "case.spacing=0.016", "time.dt=4e-4",
+        "geometry.tank.height=0.496", "geometry.tank.fill_depth=0.24", "time.end=0.3",
+        "motion.amplitude=0", "output.progress_every=0"])
+    sim = build_simulation(case)
+    state = sim.state
+    plates = sim.carries & ~sim.fluid
+    inside = (state.reference_position[:, 1] > 0.0) & (state.reference_position[:, 1] < 0.496)
+    assert plates.any() and (state.kind[plates] == 1).all() and inside[plates].all()
+    assert not (sim.carries & ~sim.fluid & ~inside).any()  # the tank's walls carry none
+    with single_threaded_blas():
+        while not sim.finished:
+            sim.step()
+    speed = np.linalg.norm(state.velocity[sim.fluid], axis=1).mean()
+    assert speed < 1.5e-3
+    expected = sim.settings.density * 9.81 * (0.24 - 0.0525)
+    assert abs(sim.probe_values[0] - expected) < 0.005 * expected
+    wet = plates & (state.pressure > 0.0)
+    hydrostatic = sim.settings.density * 9.81 * (0.24 - state.position[wet, 1])
+    assert np.median(np.abs(state.pressure[wet] - hydrostatic)) < 0.05 * expected

@@ -1,8 +1,8 @@
 """Mirror images of the fluid across the walls, as extra pairs of the pressure operators.
 
 A boundary model that represents a wall by images (models/boundary/mirror.py) gives, each step,
-the pairs (i, m) of a fluid particle i and the image m of a fluid particle k (its source)
-within reach of i. An image carries its source's pressure plus the wall's head,
+the pairs (i, m) of a pressure carrier i and the image m of a carrier k (its source) within
+reach of i. An image carries its source's pressure plus the wall's head,
 P_m = P_k + h_m (the Neumann condition dP/dn = rho (g - a) . n integrated across the wall), and
 its source's velocity reflected in the moving wall, u_m = R (u_k - u_w) + u_w (free slip, no
 penetration). The exact projection (models/projection/exact.py) adds the pairs to its rows of
@@ -21,7 +21,7 @@ import numpy as np
 
 @dataclass
 class ImagePairs:
-    """Pairs of fluid particles and images within ``reach`` of them, sorted by ``owner``.
+    """Pairs of carriers and images within ``reach`` of them, sorted by ``owner``.
 
     ``offset``: r_m - r_i (m); ``head``: P_m - P_k (Pa); ``reflection``: the linear part R of
     the image's reflection (dim x dim per pair); ``wall_velocity``: u_w at the wall between
@@ -41,10 +41,13 @@ class ImagePairs:
 
     def within(self, radius: float) -> "ImagePairs":
         """The pairs closer than ``radius``."""
-        keep = self.distance < radius
+        return self.select(self.distance < radius, min(radius, self.reach))
+
+    def select(self, keep: np.ndarray, reach: float | None = None) -> "ImagePairs":
+        """The pairs where ``keep`` holds (order kept)."""
         return ImagePairs(self.owner[keep], self.source[keep], self.offset[keep],
                           self.head[keep], self.reflection[keep], self.wall_velocity[keep],
-                          min(radius, self.reach))
+                          self.reach if reach is None else reach)
 
     def starts(self, count: int) -> np.ndarray:
         """Where each particle's pairs begin (CSR offsets over ``count`` particles)."""
@@ -57,6 +60,16 @@ class ImagePairs:
         turned = np.einsum("eab,eb->ea", self.reflection, relative) - relative
         return np.bincount(self.owner, weights=np.einsum("ed,ed->e", vector, turned),
                            minlength=velocity.shape[0])
+
+    def mirrored_divergence(self, vector: np.ndarray, velocity: np.ndarray,
+                            share: float = 1.0) -> np.ndarray:
+        """sum over i's pairs of vector . (u_m - u_i), u_m = u_k + share (R - I)(u_k - u_w)
+        (share 1: the mirrored velocity R (u_k - u_w) + u_w): the image pairs' whole part of
+        the MPS divergence at their owners, for rows without a row of G (the plates')."""
+        even = np.bincount(self.owner, weights=np.einsum(
+            "ed,ed->e", vector, velocity[self.source] - velocity[self.owner]),
+            minlength=velocity.shape[0])
+        return even + share * self.divergence_term(vector, velocity)
 
 
 @nb.njit(cache=True)

@@ -216,13 +216,16 @@ class Boundary(Component):
         None (the default): the walls' particles carry the pressure."""
         return None
 
-    def shows_pressure(self, kind: np.ndarray) -> np.ndarray:
-        """Mask of the particles whose pressure the probes read: the carriers by default."""
-        return self.carries_pressure(kind)
+    def carriers(self, state) -> np.ndarray:
+        """Mask of the pressure carriers of ``state``: :meth:`carries_pressure` of the kinds by
+        default (a model may tell walls of one kind apart by their place, as the mirror
+        wall's plates)."""
+        return self.carries_pressure(state.kind)
 
     def pressure_points(self, sim):
         """Points beyond the particles that carry a pressure the probes should read, as
-        ``(positions, pressures)`` (a wall's mirror images), or None (the default)."""
+        ``(positions, pressures, faces, face offsets)`` (a wall's mirror images, with their
+        sources' plate faces), or None (the default)."""
         return None
 
     def show_pressure(self, sim) -> None:

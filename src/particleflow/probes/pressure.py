@@ -46,14 +46,18 @@ class PressureProbe(Probe):
     def read(self, simulation) -> float:
         state = simulation.state
         point = self.point(simulation)
-        carriers = simulation.pressure_readers
-        if state.face.any():  # beside a plate only its own side's face
+        carriers = simulation.carries
+        normal = simulation.plate_normal(state.time) if state.face.any() else None
+        if normal is not None:  # beside a plate only its own side's face
             carriers = carriers & seen_from(point, state.position, state.face, state.face_offset,
-                                            simulation.plate_normal(state.time))
+                                            normal)
         position, pressure = state.position, state.pressure
         beyond = simulation.boundary.pressure_points(simulation)
         if beyond is not None:  # a wall of images: the average sees both sides of the wall
-            position = np.concatenate([position[carriers], beyond[0]])
-            pressure = np.concatenate([pressure[carriers], beyond[1]])
+            images, values, face, offset = beyond
+            seen = (np.ones(len(values), dtype=np.bool_) if normal is None
+                    else seen_from(point, images, face, offset, normal))
+            position = np.concatenate([position[carriers], images[seen]])
+            pressure = np.concatenate([pressure[carriers], values[seen]])
             carriers = np.ones(pressure.size, dtype=np.bool_)
         return float(weighted_average(position, pressure, carriers, point, self.radius))

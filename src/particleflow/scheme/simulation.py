@@ -118,12 +118,10 @@ class Simulation:
         """Masks that depend only on the particle kinds (call after changing the kinds)."""
         kind = self.state.kind
         self.fluid = self.state.is_fluid
-        self.carries = np.asarray(self.boundary.carries_pressure(kind), dtype=np.bool_)
+        self.carries = np.asarray(self.boundary.carriers(self.state), dtype=np.bool_)
         self.all_particles = np.ones(kind.size, dtype=np.bool_)
         # the PPE has one row per pressure-carrying particle, in particle order, every step
         self.pressure_particles = np.flatnonzero(self.carries)
-        # what the pressure probes average: the carriers, and walls a boundary shows
-        self.pressure_readers = np.asarray(self.boundary.shows_pressure(kind), dtype=np.bool_)
         self.pressure_row = np.full(kind.size, -1, dtype=np.int64)
         self.pressure_row[self.pressure_particles] = np.arange(self.pressure_particles.size)
         # wall particles that take the free surface's pressure (set by the surface stage)

@@ -1,4 +1,5 @@
-"""The tank's walls as mirror images of the fluid in the pressure operators (free slip)."""
+"""The tank's walls as mirror images in the pressure operators (free slip); baffle plates
+stay walls of pressure-carrying particles."""
 
 from __future__ import annotations
 
@@ -12,56 +13,76 @@ from .wall_dummy import WallDummyBoundary
 
 
 class MirrorBoundary(WallDummyBoundary):
-    """The pressure sees the tank's flat walls through mirror images of the fluid, not
-    through wall particles: a fluid particle k within reach of a wall has an image across it
-    (and across both walls of a corner) with P_m = P_k + rho (g - a) . (r_m - r_k), the
-    Neumann condition of the moving wall, and the velocity R (u_k - u_w) + u_w. The images
-    move with the fluid, so a column sliding along the wall keeps its neighbourhood: with
-    pressure-carrying wall particles the pair sums of eq. 4 leaned along the wall with the
-    slide and held the water next to the wall to the rows' positions (docs/validation.md).
+    """The pressure sees the tank's flat walls through mirror images, not through wall
+    particles: a pressure carrier k within reach of a wall has an image across it (and across
+    both walls of a corner) with P_m = P_k + rho (g - a) . (r_m - r_k), the Neumann condition
+    of the moving wall, and the velocity R (u_k - u_w) + u_w. The images move with the fluid,
+    so a column sliding along the wall keeps its neighbourhood: with pressure-carrying wall
+    particles the pair sums of eq. 4 leaned along the wall with the slide and held the water
+    next to the wall to the rows' positions (docs/validation.md).
 
-    The wall and dummy layers stay for everything else (number density, surface test,
-    viscosity, collisions); they carry no pressure in the PPE. After each solve the wall
-    layers show the images' pressure (a Shepard average of the images near them), which is
-    what the pressure probes and the snapshots read at the wall.
+    The tank's wall and dummy layers stay for everything else (number density, surface test,
+    viscosity, collisions); they carry no pressure in the PPE, and after each solve show, for
+    the snapshots, the average of the fluid's and the images' pressure near them. The probes
+    read the images themselves. Baffle plates keep their particles as wall-dummy has them
+    (pressure unknowns, dry without fluid in reach, the waterline's extrapolated pressure),
+    and where a plate meets a side wall its particles have images too (the plate continued
+    through the wall: the joint is a concave corner), seen through the plates' faces as the
+    particles are (core/faces.py).
 
-    Needs the exact projection (whose rows take the image pairs) and a rectangular tank
-    without baffle plates (the plates' tips are convex corners, which images cannot mirror)."""
+    Needs the exact projection (whose rows take the image pairs)."""
 
     name = "mirror"
     reference = ("mirror (ghost) particles for a wall's Neumann condition: Takeda, Miyama & "
                  "Sekine 1994; in MPS: free-slip images after Harada et al. 2008's smooth wall")
-    params = {}
-    pressure_layers = 0  # as many displayed layers as the gradient's radius reaches
+    # the plates' particles at the waterline (n below dry_ratio n0 with fluid in reach)
+    params = {"dry_ratio": WallDummyBoundary.params["dry_ratio"]}
+    pressure_layers = 0  # the plates' carrying layers: as many as the gradient's radius reaches
+    dry_test = "waterline"  # for the plates' particles, as wall-dummy's
     needs_images = True
 
     def __init__(self, **values):
         super().__init__(**values)
         self._planes = None
+        self._extent = None  # the tank's inner (width, height)
+        self._plates = None  # the baffle plates' particles, by index
         self._images = None  # (step key, ImagePairs)
         self._points = None  # the images: (source, position, head)
 
     def configure(self, geometry: dict, spacing: float) -> None:
         """Take the tank's walls: x = 0 and x = width, y = 0, y = height with a roof."""
         tank = geometry["tank"]
-        if tank.get("baffles"):
-            raise CaseError("components.boundary.type",
-                            "'mirror' walls are the tank's flat walls only; a tank with baffle "
-                            "plates needs particle walls ('wall-dummy')")
         # (axis, position, inward sign) in the tank frame
         planes = [(0, 0.0, 1.0), (0, float(tank["width"]), -1.0), (1, 0.0, 1.0)]
         if tank["roof"]:
             planes.append((1, float(tank["height"]), -1.0))
         self._planes = planes
+        self._extent = (float(tank["width"]), float(tank["height"]))
 
     def carries_pressure(self, kind):
         return kind == FLUID
 
-    # a wall particle with no fluid in reach is dry (it shows P = 0); none is a PPE row
-    dry_test = "no-fluid"
+    def carriers(self, state):
+        """The fluid and the baffle plates' wall particles (the solids laid out inside the
+        tank); the tank's own walls carry none."""
+        if self._extent is None:
+            return self.carries_pressure(state.kind)
+        width, height = self._extent
+        reference = state.reference_position
+        inside = ((reference[:, 0] > 0.0) & (reference[:, 0] < width)
+                  & (reference[:, 1] > 0.0) & (reference[:, 1] < height))
+        self._plates = (state.kind == WALL) & inside
+        return (state.kind == FLUID) | self._plates
+
+    def dry(self, inputs):
+        dry = super().dry(inputs)
+        return dry if self._plates is None else dry & self._plates
 
     def waterline(self, inputs):
-        return None
+        found = super().waterline(inputs)
+        if found is None or self._plates is None:
+            return None
+        return found & self._plates
 
     def images(self, sim) -> ImagePairs:
         """This step's image pairs within the larger of the gradient's and the Laplacian's
@@ -82,8 +103,8 @@ class MirrorBoundary(WallDummyBoundary):
         reach = max(s.radii["gradient"], s.radii["laplacian"])
         t = state.time + s.dt
         shift, rotation = sim.motion.frame(t, dim)
-        fluid = np.flatnonzero(sim.fluid)
-        local = (state.position[fluid] - shift) @ rotation
+        carriers = np.flatnonzero(sim.carries)
+        local = (state.position[carriers] - shift) @ rotation
         sources, points, reflections = [], [], []
         near = []
         for axis, where, inward in self._planes:
@@ -94,7 +115,7 @@ class MirrorBoundary(WallDummyBoundary):
             image[:, axis] = 2.0 * where - image[:, axis]
             turn = np.eye(dim)
             turn[axis, axis] = -1.0
-            sources.append(fluid[close])
+            sources.append(np.flatnonzero(close))
             points.append(image)
             reflections.append(np.broadcast_to(turn, (image.shape[0], dim, dim)))
         for a, (axis_a, where_a, close_a) in enumerate(near):
@@ -105,38 +126,64 @@ class MirrorBoundary(WallDummyBoundary):
                 image = local[both].copy()
                 image[:, axis_a] = 2.0 * where_a - image[:, axis_a]
                 image[:, axis_b] = 2.0 * where_b - image[:, axis_b]
-                sources.append(fluid[both])
+                sources.append(np.flatnonzero(both))
                 points.append(image)
                 reflections.append(np.broadcast_to(-np.eye(dim), (image.shape[0], dim, dim)))
-        source = np.concatenate(sources)
+        source_slot = np.concatenate(sources)  # index into ``carriers``
+        source = carriers[source_slot]
         image_local = np.concatenate(points)
         turn_local = np.concatenate(reflections)
         image_world = image_local @ rotation.T + shift
-        if source.size == 0:
-            empty = np.zeros((0, dim))
-            self._points = (source, image_world, np.zeros(0))
-            return ImagePairs(np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), empty,
-                              np.zeros(0), np.zeros((0, dim, dim)), empty, reach)
-        # the fluid within reach of a wall is the only fluid within reach of an image
-        candidates = np.flatnonzero(np.logical_or.reduce([close for _, _, close in near]))
-        found = cKDTree(image_world).sparse_distance_matrix(
-            cKDTree(state.position[fluid[candidates]]), reach, output_type="coo_matrix")
-        # a distance of 0 is no pair (a particle on the wall is its own image)
-        keep = found.data > 1e-9 * sim.settings.spacing
-        owner = fluid[candidates[found.col[keep]]]
-        image_of = found.row[keep]
-        order = np.lexsort((image_of, owner))
-        owner, image_of = owner[order], image_of[order]
-        offset = image_world[image_of] - state.position[owner]
         # the wall between a source and its image: where its velocity and acceleration are
-        middle = 0.5 * (local[np.searchsorted(fluid, source)] + image_local)
+        middle = 0.5 * (local[source_slot] + image_local)
         wall_velocity, wall_acceleration = self._wall_motion(sim, t, middle)
         across = image_world - state.position[source]
         head = s.density * np.einsum("ed,ed->e", s.gravity - wall_acceleration, across)
-        world_turn = np.einsum("ab,ebc,dc->ead", rotation, turn_local, rotation)
         self._points = (source, image_world, head)
+        if source.size == 0:
+            empty = np.zeros((0, dim))
+            return ImagePairs(np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), empty,
+                              np.zeros(0), np.zeros((0, dim, dim)), empty, reach)
+        # a carrier within reach of an image is within reach of the wall: the sources' set
+        candidates = np.flatnonzero(np.logical_or.reduce([close for _, _, close in near]))
+        found = cKDTree(image_world).sparse_distance_matrix(
+            cKDTree(state.position[carriers[candidates]]), reach, output_type="coo_matrix")
+        owner = carriers[candidates[found.col]]
+        image_of = found.row
+        # a distance of 0 is no pair (a particle on the wall is its own image)
+        keep = found.data > 1e-9 * s.spacing
+        keep &= self._seen(sim, owner, source[image_of], image_world[image_of])
+        owner, image_of = owner[keep], image_of[keep]
+        order = np.lexsort((image_of, owner))
+        owner, image_of = owner[order], image_of[order]
+        offset = image_world[image_of] - state.position[owner]
+        world_turn = np.einsum("ab,ebc,dc->ead", rotation, turn_local, rotation)
         return ImagePairs(owner, source[image_of], offset, head[image_of],
                           world_turn[image_of], wall_velocity[image_of], reach)
+
+    @staticmethod
+    def _seen(sim, owner, source, image):
+        """Whether each (owner, image) pair is seen through the plates' faces, by the rule of
+        core/faces.py with the image in its source's place (it keeps the source's face and
+        its height above the plate's mid-plane: the walls it is mirrored in are vertical
+        where the plates are)."""
+        state = sim.state
+        face = state.face
+        if not face.any():
+            return np.ones(owner.size, dtype=np.bool_)
+        owner_face, image_face = face[owner], face[source]
+        seen = np.ones(owner.size, dtype=np.bool_)
+        both = (owner_face != 0) & (image_face != 0)
+        seen[both] = (owner_face[both] > 0) == (image_face[both] > 0)
+        normal = sim.plate_normal(state.time + sim.settings.dt)
+        # one faced, the other fluid: on the faced one's side of the mid-plane
+        image_faced = (image_face != 0) & (owner_face == 0) & (state.kind[owner] == FLUID)
+        height = state.face_offset[source] + (state.position[owner] - image) @ normal
+        seen[image_faced] = (height[image_faced] >= 0.0) == (image_face[image_faced] > 0)
+        owner_faced = (owner_face != 0) & (image_face == 0) & (state.kind[source] == FLUID)
+        height = state.face_offset[owner] + (image - state.position[owner]) @ normal
+        seen[owner_faced] = (height[owner_faced] >= 0.0) == (owner_face[owner_faced] > 0)
+        return seen
 
     def _wall_motion(self, sim, t: float, points: np.ndarray):
         """The tank's velocity and acceleration (world frame) at tank-frame ``points``: the
@@ -154,24 +201,27 @@ class MirrorBoundary(WallDummyBoundary):
         return field(t), (field(t + delta) - field(before)) / (t + delta - before)
 
     def pressure_points(self, sim):
-        """The images and their pressures, P_k + h (at the positions of this step's PPE)."""
+        """The images as ``(positions, pressures, faces, face offsets)``: P_k + h at the
+        positions of this step's PPE, with their sources' faces."""
         self.images(sim)
         source, position, head = self._points
-        return position, sim.state.pressure[source] + head
+        state = sim.state
+        return (position, state.pressure[source] + head, state.face[source],
+                state.face_offset[source])
 
     def show_pressure(self, sim) -> None:
-        """The wall particles' pressure for the snapshots: the linear-weight average (radius
-        2.1 l0, as the pressure probe's) of the fluid and the images near each, which is
+        """The tank's wall particles' pressure for the snapshots: the linear-weight average
+        (radius 2.1 l0, as the pressure probe's) of the carriers and the images near each,
         exact for a pressure linear across the wall (hydrostatic) to the depth the images
         reach; 0 where neither is near."""
         state = sim.state
-        walls = np.flatnonzero(state.kind == WALL)
+        walls = np.flatnonzero((state.kind == WALL) & ~sim.carries)
         if walls.size == 0:
             return
-        images, pressure = self.pressure_points(sim)
-        fluid = np.flatnonzero(sim.fluid)
-        position = np.concatenate([state.position[fluid], images])
-        pressure = np.concatenate([state.pressure[fluid], pressure])
+        images, pressure, _, _ = self.pressure_points(sim)
+        carriers = np.flatnonzero(sim.carries)
+        position = np.concatenate([state.position[carriers], images])
+        pressure = np.concatenate([state.pressure[carriers], pressure])
         radius = 2.1 * sim.settings.spacing
         found = cKDTree(position).sparse_distance_matrix(cKDTree(state.position[walls]), radius,
                                                          output_type="coo_matrix")

@@ -154,10 +154,14 @@ class ExactProjection(Projection):
             vector = (hood.dimensions / hood.n0) * pairs.offset * (
                 specialise(distance_weights, weight)(pairs.distance, hood.re)
                 / np.maximum(pairs.distance, 1e-300) ** 2)[:, None]
+            # the fluid's pairs join G's rows; a plate particle's (no row of G) its divergence
+            fluid_owned = sim.fluid[pairs.owner]
+            walls = (pairs.select(~fluid_owned), vector[~fluid_owned])
+            pairs, vector = pairs.select(fluid_owned), vector[fluid_owned]
             rows = merged_rows(*rows, pairs.starts(count), pairs.source, vector)
             head = np.column_stack([np.bincount(pairs.owner, weights=vector[:, d] * pairs.head,
                                                 minlength=count) for d in range(dim)])
-            extra = (pairs, vector, head)
+            extra = (pairs, vector, head, walls)
         self._gradient = (key, rows, extra)
         return rows
 
@@ -291,11 +295,15 @@ class ExactProjection(Projection):
         out = rows_divergence(start, column, vector, velocity, target)
         extra = self._gradient[2]
         if extra is not None:
-            pairs, pair_vector, _ = extra
+            pairs, pair_vector = extra[0], extra[1]
             out += np.where(target, self._mirrored_share() * pairs.divergence_term(
                 pair_vector, velocity), 0.0)
         rest = target & (np.diff(start) == 0)
         if rest.any():
             out[rest] = sim.gradient.divergence(hood, velocity, rest, sim.carries,
                                                 sim.fluid)[rest]
+            if extra is not None and extra[3][0].owner.size:
+                wall_pairs, wall_vector = extra[3]
+                out[rest] += wall_pairs.mirrored_divergence(
+                    wall_vector, velocity, self._mirrored_share())[rest]
         return out
