@@ -35,9 +35,10 @@ class MirrorBoundary(WallDummyBoundary):
     name = "mirror"
     reference = ("mirror (ghost) particles for a wall's Neumann condition: Takeda, Miyama & "
                  "Sekine 1994; in MPS: free-slip images after Harada et al. 2008's smooth wall")
-    # the plates' particles at the waterline (n below dry_ratio n0 with fluid in reach)
-    params = {"dry_ratio": WallDummyBoundary.params["dry_ratio"]}
-    pressure_layers = 0  # the plates' carrying layers: as many as the gradient's radius reaches
+    # the plates' particles at the waterline (n below dry_ratio n0 with fluid in reach); the
+    # plates' carrying layers (and the tank's layers that show the images' pressure)
+    params = {"dry_ratio": WallDummyBoundary.params["dry_ratio"],
+              "pressure_layers": WallDummyBoundary.params["pressure_layers"]}
     dry_test = "waterline"  # for the plates' particles, as wall-dummy's
     needs_images = True
 
