@@ -21,13 +21,14 @@ VIOLENT = ["case.spacing=0.02", "geometry.tank.height=0.5", "geometry.tank.fill_
 
 
 def _dam_break_before_pressure(projection: dict, steps: int = 60, surface: str = "zero",
-                               solver: str = "amg-cg"):
+                               solver: str = "amg-cg", boundary: str = "wall-dummy"):
     """The tiny dam break just before a pressure stage; the surface rows are Dirichlet rows
     (``zero``) unless ``surface`` names another surface pressure model."""
     table = ", ".join(f"{k} = {v!r}".replace("'", '"') for k, v in projection.items())
     case = case_from_text(TINY_DAM_BREAK, [f"components.projection={{ {table} }}",
                                            f"components.surface_pressure.type={surface}",
-                                           f"components.linear_solver.type={solver}"])
+                                           f"components.linear_solver.type={solver}",
+                                           f"components.boundary.type={boundary}"])
     sim = build_simulation(case)
     with single_threaded_blas():
         for _ in range(steps):
@@ -136,10 +137,12 @@ def test_exact_projection_with_the_extrapolated_surface_is_an_orthogonal_project
     assert np.abs(after[alone]).max() < 1e-4 * np.abs(before).max()
 
 
-def test_exact_projection_over_corrects_no_mode_by_more_than_its_bound():
+@pytest.mark.parametrize("boundary", ["wall-dummy", "mirror"])
+def test_exact_projection_over_corrects_no_mode_by_more_than_its_bound(boundary):
     # A = (1 - eps) G^T G + eps A_lap: mu in [0, 1/(1 - eps)], so the growth factor 1 - mu per
     # step lies in [-eps/(1 - eps), 1]: an alternating mode shrinks by that factor each step
-    sim = _dam_break_before_pressure({"type": "exact"})
+    # (with mirror walls measured 0.0145-1.0031, every mode seen; wall-dummy 0-0.998)
+    sim = _dam_break_before_pressure({"type": "exact"}, boundary=boundary)
     epsilon = sim.projection.stabilisation
     mu = projection_spectrum(sim).eigenvalues
     assert mu.real.max() <= 1.0 / (1.0 - epsilon) + 1e-8 and mu.real.min() > -1e-8

@@ -51,16 +51,24 @@ def prepare(sim) -> None:
 
 def gradient_matrix(sim, columns: np.ndarray) -> np.ndarray:
     """Dense (fluid count x D, len(columns)): <grad P> at the fluid for P = 1 at each column's
-    particle (0 elsewhere)."""
+    particle (0 elsewhere): the gradient the correction applies (the projection's own, with a
+    wall's images and less their heads, where it has built one this step; else the gradient
+    model's)."""
     state = sim.state
     fluid = np.flatnonzero(sim.fluid)
     out = np.empty((fluid.size * state.position.shape[1], columns.size))
     field = np.zeros(state.count)
     hood = sim.neighbourhood("gradient")
+    base = sim.projection.correction_gradient(sim, field)
+
+    def gradient_of(values):
+        if base is None:
+            return sim.gradient.apply(hood, values, sim.fluid, sim.carries)
+        return sim.projection.correction_gradient(sim, values) - base
+
     for c, particle in enumerate(columns):
         field[particle] = 1.0
-        gradient = sim.gradient.apply(hood, field, sim.fluid, sim.carries)
-        out[:, c] = gradient[fluid].ravel()
+        out[:, c] = gradient_of(field)[fluid].ravel()
         field[particle] = 0.0
     return out
 
@@ -75,11 +83,13 @@ def divergence_matrix(sim, target: np.ndarray) -> np.ndarray:
     mask[target] = True
     out = np.empty((target.size, fluid.size * dim))
     velocity = np.zeros_like(state.position)
+    velocity[~sim.fluid] = state.velocity[~sim.fluid]  # the walls' own: their part is affine
+    base = sim.projection.divergence(sim, velocity, mask)[target]
     for k, particle in enumerate(fluid):
         for d in range(dim):
             velocity[particle, d] = 1.0
             divergence = sim.projection.divergence(sim, velocity, mask)
-            out[:, k * dim + d] = divergence[target]
+            out[:, k * dim + d] = divergence[target] - base
             velocity[particle, d] = 0.0
     return out
 

@@ -55,6 +55,8 @@ class PressureProbe(Probe):
         beyond = simulation.boundary.pressure_points(simulation)
         if beyond is not None:  # a wall of images: the average sees both sides of the wall
             images, values, face, offset = beyond
+            if simulation.settings.clamp_negative_pressure:  # as the particles' own were
+                values = np.maximum(values, 0.0)
             seen = (np.ones(len(values), dtype=np.bool_) if normal is None
                     else seen_from(point, images, face, offset, normal))
             position = np.concatenate([position[carriers], images[seen]])

@@ -220,6 +220,8 @@ class MirrorBoundary(WallDummyBoundary):
         if walls.size == 0:
             return
         images, pressure, _, _ = self.pressure_points(sim)
+        if sim.settings.clamp_negative_pressure:  # an image of a surface particle may read < 0
+            pressure = np.maximum(pressure, 0.0)
         carriers = np.flatnonzero(sim.carries)
         position = np.concatenate([state.position[carriers], images])
         pressure = np.concatenate([state.pressure[carriers], pressure])
