@@ -302,6 +302,7 @@ def test_boundary_images_continue_a_fluid_at_rest_in_its_accelerating_frame(name
                     - sim.motion.rigid_transform(t - 1e-4, np.zeros((1, 2)))[1])[0] / 2e-4
     load = sim.settings.density * (sim.settings.gravity - acceleration)
     sim.state.pressure[:] = sim.state.position @ load + level
+    sim.boundary.images(sim)  # this step's, as its pressure stage builds them
     points, pressure, _, _ = sim.boundary.pressure_points(sim)
     assert len(points) > 50
     assert np.allclose(pressure, points @ load + level, rtol=1e-9,

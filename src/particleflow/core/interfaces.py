@@ -229,8 +229,8 @@ class Boundary(Component):
         return None
 
     def show_pressure(self, sim) -> None:
-        """After each solve, set the pressure of shown particles that carry none (a wall
-        whose pressure the fluid's images give); nothing by default."""
+        """Before a snapshot is written, set the pressure of wall particles that carry none
+        (a wall whose pressure the fluid's images give); nothing by default."""
 
 
 class Collision(Component):

@@ -206,6 +206,7 @@ class _Recorder:
                "surface": int(state.surface.sum()), "escaped": int(sim.removed.size)}
         self.steps.row([row.get(column, "") for column in self.step_columns])
         if self.snapshots and state.step % self.snapshot_every == 0:
+            sim.boundary.show_pressure(sim)  # walls that carry none show the fluid's
             self.snapshots.write(state)
 
     def checkpoint(self, sim) -> None:

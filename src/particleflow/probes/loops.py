@@ -10,6 +10,13 @@ import numpy as np
 @nb.njit(cache=True)
 def weighted_average(position, values, include, point, radius):
     """sum w P / sum w with w = 1 - r/radius over the included particles within radius."""
+    total, weights = weighted_sums(position, values, include, point, radius)
+    return total / weights if weights > 0.0 else np.nan
+
+
+@nb.njit(cache=True)
+def weighted_sums(position, values, include, point, radius):
+    """(sum w P, sum w), w = 1 - r/radius, over the included particles within radius."""
     total = 0.0
     weights = 0.0
     for i in range(position.shape[0]):
@@ -23,7 +30,7 @@ def weighted_average(position, values, include, point, radius):
             w = 1.0 - np.sqrt(r2) / radius
             total += w * values[i]
             weights += w
-    return total / weights if weights > 0.0 else np.nan
+    return total, weights
 
 
 @nb.njit(cache=True)

@@ -12,7 +12,7 @@ import numpy as np
 from ..core.faces import seen_from
 from ..core.params import REQUIRED, Param
 from ..core.probe import Probe, inside_baffle, inside_tank
-from .loops import weighted_average
+from .loops import weighted_average, weighted_sums
 
 
 class PressureProbe(Probe):
@@ -51,15 +51,18 @@ class PressureProbe(Probe):
         if normal is not None:  # beside a plate only its own side's face
             carriers = carriers & seen_from(point, state.position, state.face, state.face_offset,
                                             normal)
-        position, pressure = state.position, state.pressure
         beyond = simulation.boundary.pressure_points(simulation)
-        if beyond is not None:  # a wall of images: the average sees both sides of the wall
-            images, values, face, offset = beyond
-            if simulation.settings.clamp_negative_pressure:  # as the particles' own were
-                values = np.maximum(values, 0.0)
-            seen = (np.ones(len(values), dtype=np.bool_) if normal is None
-                    else seen_from(point, images, face, offset, normal))
-            position = np.concatenate([position[carriers], images[seen]])
-            pressure = np.concatenate([pressure[carriers], values[seen]])
-            carriers = np.ones(pressure.size, dtype=np.bool_)
-        return float(weighted_average(position, pressure, carriers, point, self.radius))
+        if beyond is None:
+            return float(weighted_average(state.position, state.pressure, carriers, point,
+                                          self.radius))
+        # a wall of images: the average sees both sides of the wall
+        images, values, face, offset = beyond
+        if simulation.settings.clamp_negative_pressure:  # as the particles' own were
+            values = np.maximum(values, 0.0)
+        seen = (np.ones(len(values), dtype=np.bool_) if normal is None
+                else seen_from(point, images, face, offset, normal))
+        total, weights = weighted_sums(state.position, state.pressure, carriers, point,
+                                       self.radius)
+        more, more_weights = weighted_sums(images, values, seen, point, self.radius)
+        weights += more_weights
+        return float((total + more) / weights) if weights > 0.0 else float("nan")

@@ -227,7 +227,6 @@ def pressure(sim) -> None:
     if s.clamp_negative_pressure:
         np.maximum(result, 0.0, out=result)
     state.pressure = result
-    sim.boundary.show_pressure(sim)
 
 
 def correction(sim) -> None:

@@ -203,15 +203,19 @@ class MirrorBoundary(WallDummyBoundary):
 
     def pressure_points(self, sim):
         """The images as ``(positions, pressures, faces, face offsets)``: P_k + h at the
-        positions of this step's PPE, with their sources' faces."""
-        self.images(sim)
+        positions of the last PPE (the probes read after the step: its images, not new ones
+        for the corrected positions, a displacement of dt times the correction's velocity),
+        with their sources' faces."""
+        if self._points is None:
+            self.images(sim)
         source, position, head = self._points
         state = sim.state
         return (position, state.pressure[source] + head, state.face[source],
                 state.face_offset[source])
 
     def show_pressure(self, sim) -> None:
-        """The tank's wall particles' pressure for the snapshots: the linear-weight average
+        """The tank's wall particles' pressure for the snapshots (the run writes it before each
+        snapshot; nothing in the step reads it): the linear-weight average
         (radius 2.1 l0, as the pressure probe's) of the carriers and the images near each,
         exact for a pressure linear across the wall (hydrostatic) to the depth the images
         reach; 0 where neither is near."""
