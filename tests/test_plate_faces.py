@@ -135,12 +135,14 @@ def sim_values(sim):
             "geometry": {"tank": {"width": 0.8, "height": 0.5}}}
 
 
-def test_a_baffled_run_resumes_from_a_checkpoint_to_the_bit(tmp_path):
+@pytest.mark.parametrize("boundary", ["wall-dummy", "mirror"])
+def test_a_baffled_run_resumes_from_a_checkpoint_to_the_bit(tmp_path, boundary):
     from particleflow.io.checkpoint import read_checkpoint, restore_checkpoint, write_checkpoint
 
     def build():
         return build_simulation(load_case(EXAMPLES / "fig4" / "baffles_h0.4_w0.2.toml",
-                                          BAFFLED_20MM + WIDE))
+                                          BAFFLED_20MM + WIDE
+                                          + [f"components.boundary.type={boundary}"]))
 
     whole = build()
     for _ in range(10):
