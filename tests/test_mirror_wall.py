@@ -103,6 +103,12 @@ def test_still_water_between_mirror_walls_stays_hydrostatic(blend):
     depth = case.values["geometry"]["tank"]["fill_depth"]
     expected = sim.settings.density * 9.81 * depth
     assert abs(sim.probe_values[0] - expected) < 0.01 * expected
+    # a wall point above the water reads a dry wall's 0, not a missing value
+    from particleflow.probes.pressure import PressureProbe
+
+    dry = PressureProbe({"name": "dry", "type": "pressure", "position": [0.2, 0.29],
+                         "radius": 2.1}, case.values)
+    assert dry.read(sim) == 0.0
     y = sim.state.position[fluid, 1]
     hydrostatic = sim.settings.density * 9.81 * (depth - y)
     assert np.abs(sim.state.pressure[fluid] - hydrostatic).max() < 0.03 * expected
@@ -112,9 +118,8 @@ def test_mirror_walls_refuse_an_approximate_projection():
     case = load_case(EXAMPLES / "hydrostatic.toml", [
         "components.boundary.type=mirror", "components.projection.type=laplacian",
         "case.spacing=0.02", "output.progress_every=0"])
-    sim = build_simulation(case)
     with pytest.raises(CaseError, match="exact"):
-        sim.step()
+        build_simulation(case)
 
 
 def test_baffle_plates_between_mirror_walls_carry_the_water_at_rest():

@@ -21,7 +21,7 @@ import numpy as np
 
 @dataclass
 class ImagePairs:
-    """Pairs of carriers and images within ``reach`` of them, sorted by ``owner``.
+    """Pairs of carriers and the images near them, sorted by ``owner``.
 
     ``offset``: r_m - r_i (m); ``head``: P_m - P_k (Pa); ``reflection``: the linear part R of
     the image's reflection (dim x dim per pair); ``wall_velocity``: u_w at the wall between
@@ -33,7 +33,6 @@ class ImagePairs:
     head: np.ndarray
     reflection: np.ndarray
     wall_velocity: np.ndarray
-    reach: float
 
     @property
     def distance(self) -> np.ndarray:
@@ -41,13 +40,12 @@ class ImagePairs:
 
     def within(self, radius: float) -> "ImagePairs":
         """The pairs closer than ``radius``."""
-        return self.select(self.distance < radius, min(radius, self.reach))
+        return self.select(self.distance < radius)
 
-    def select(self, keep: np.ndarray, reach: float | None = None) -> "ImagePairs":
+    def select(self, keep: np.ndarray) -> "ImagePairs":
         """The pairs where ``keep`` holds (order kept)."""
         return ImagePairs(self.owner[keep], self.source[keep], self.offset[keep],
-                          self.head[keep], self.reflection[keep], self.wall_velocity[keep],
-                          self.reach if reach is None else reach)
+                          self.head[keep], self.reflection[keep], self.wall_velocity[keep])
 
     def starts(self, count: int) -> np.ndarray:
         """Where each particle's pairs begin (CSR offsets over ``count`` particles)."""

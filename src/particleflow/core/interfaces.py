@@ -325,6 +325,14 @@ class Motion(Component):
         images, _ = self.rigid_transform(t, np.vstack([np.zeros(dim), np.eye(dim)]))
         return images[0], (images[1:] - images[0]).T
 
+    def acceleration(self, t: float, points: np.ndarray, delta: float = 1e-4) -> np.ndarray:
+        """The tank's acceleration at time t at points given at their t = 0 positions: a
+        central difference of the prescribed velocity over ``delta`` s (one-sided at t = 0)."""
+        before = max(t - delta, 0.0)
+        _, ahead = self.rigid_transform(t + delta, points)
+        _, behind = self.rigid_transform(before, points)
+        return (ahead - behind) / (t + delta - before)
+
     def to_tank_frame(self, t: float, points: np.ndarray) -> np.ndarray:
         """Where points seen at time t were at t = 0 (the inverse of the rigid map)."""
         shift, rotation = self.frame(t, points.shape[1])

@@ -65,4 +65,6 @@ class PressureProbe(Probe):
                                        self.radius)
         more, more_weights = weighted_sums(images, values, seen, point, self.radius)
         weights += more_weights
-        return float((total + more) / weights) if weights > 0.0 else float("nan")
+        # no water near the point: the wall is dry, gauge pressure 0 (as dry wall particles,
+        # which carry P = 0, read where the wall's particles carry the pressure)
+        return float((total + more) / weights) if weights > 0.0 else 0.0

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..core.errors import CaseError
 from ..core.registry import Registry
 from ..geometry.memory import check_memory
 from ..registry import default_registry
@@ -36,7 +37,12 @@ def build_simulation(case, registry: Registry | None = None):
     spacing = v["case"]["spacing"]
     radii = {use: ratio * spacing for use, ratio in v["influence_radius"].items()}
     components = fresh_components(case, registry)
-    components["boundary"].configure(v["geometry"], spacing)
+    boundary, projection = components["boundary"], components["projection"]
+    if boundary.needs_images and not projection.takes_images:
+        raise CaseError("components.boundary.type",
+                        f"{boundary.name!r} walls need a projection that takes their mirror "
+                        f"images ('exact'), not {projection.name!r}")
+    boundary.configure(v["geometry"], spacing)
     wall_layers, dummy_layers = components["boundary"].layers(spacing, radii)
     check_memory(v, wall_layers + dummy_layers)
     position, kind, face, face_offset = layout(v["geometry"], spacing, wall_layers,

@@ -24,7 +24,7 @@ import numba as nb
 import numpy as np
 import scipy.sparse as sp
 
-from ..core.errors import CaseError, SimulationError
+from ..core.errors import SimulationError
 from ..core.interfaces import CollisionInputs, SourceInputs, SurfaceInputs, WallInputs
 from ..core.sparse import FactoredMatrix
 from ..core.loops import neighbours_of, number_density, number_density_rate
@@ -170,10 +170,6 @@ def pressure(sim) -> None:
     """
     state, s = sim.state, sim.settings
     start = time.perf_counter()
-    if sim.boundary.needs_images and not sim.projection.takes_images:
-        raise CaseError("components.boundary.type",
-                        f"{sim.boundary.name!r} walls need a projection that takes their mirror "
-                        f"images ('exact'), not {sim.projection.name!r}")
     sim.gradient.prepare_step(sim)
     rows = sim.pressure_particles
     dirichlet = state.surface & ~sim.fluid & ~sim.waterline

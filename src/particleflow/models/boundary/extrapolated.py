@@ -73,9 +73,6 @@ class ExtrapolatedWallBoundary(WallDummyBoundary):
 
     def _wall_acceleration(self, sim, walls):
         """a at the step's new time by a central difference of the prescribed velocity."""
-        t = sim.state.time + sim.settings.dt
-        delta = self.acceleration_step
-        points = sim.state.reference_position[walls]
-        _, ahead = sim.motion.rigid_transform(t + delta, points)
-        _, behind = sim.motion.rigid_transform(max(t - delta, 0.0), points)
-        return (ahead - behind) / (t + delta - max(t - delta, 0.0))
+        return sim.motion.acceleration(sim.state.time + sim.settings.dt,
+                                       sim.state.reference_position[walls],
+                                       self.acceleration_step)

@@ -22,8 +22,8 @@ class MirrorBoundary(WallDummyBoundary):
     next to the wall to the rows' positions (docs/validation.md).
 
     The tank's wall and dummy layers stay for everything else (number density, surface test,
-    viscosity, collisions); they carry no pressure in the PPE, and after each solve show, for
-    the snapshots, the average of the fluid's and the images' pressure near them. The probes
+    viscosity, collisions); they carry no pressure in the PPE, and before each snapshot show
+    the average of the fluid's and the images' pressure near them. The probes
     read the images themselves. Baffle plates keep their particles as wall-dummy has them
     (pressure unknowns, dry without fluid in reach, the waterline's extrapolated pressure),
     and where a plate meets a side wall its particles have images too (the plate continued
@@ -73,6 +73,7 @@ class MirrorBoundary(WallDummyBoundary):
         inside = ((reference[:, 0] > 0.0) & (reference[:, 0] < width)
                   & (reference[:, 1] > 0.0) & (reference[:, 1] < height))
         self._plates = (state.kind == WALL) & inside
+        self._images = self._points = None  # indexed by particle: stale once particles go
         return (state.kind == FLUID) | self._plates
 
     def dry(self, inputs):
@@ -137,14 +138,15 @@ class MirrorBoundary(WallDummyBoundary):
         image_world = image_local @ rotation.T + shift
         # the wall between a source and its image: where its velocity and acceleration are
         middle = 0.5 * (local[source_slot] + image_local)
-        wall_velocity, wall_acceleration = self._wall_motion(sim, t, middle)
+        _, wall_velocity = sim.motion.rigid_transform(t, middle)
+        wall_acceleration = sim.motion.acceleration(t, middle)
         across = image_world - state.position[source]
         head = s.density * np.einsum("ed,ed->e", s.gravity - wall_acceleration, across)
         self._points = (source, image_world, head)
         if source.size == 0:
             empty = np.zeros((0, dim))
             return ImagePairs(np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), empty,
-                              np.zeros(0), np.zeros((0, dim, dim)), empty, reach)
+                              np.zeros(0), np.zeros((0, dim, dim)), empty)
         # a carrier within reach of an image is within reach of the wall: the sources' set
         candidates = np.flatnonzero(np.logical_or.reduce([close for _, _, close in near]))
         found = cKDTree(image_world).sparse_distance_matrix(
@@ -160,7 +162,7 @@ class MirrorBoundary(WallDummyBoundary):
         offset = image_world[image_of] - state.position[owner]
         world_turn = np.einsum("ab,ebc,dc->ead", rotation, turn_local, rotation)
         return ImagePairs(owner, source[image_of], offset, head[image_of],
-                          world_turn[image_of], wall_velocity[image_of], reach)
+                          world_turn[image_of], wall_velocity[image_of])
 
     @staticmethod
     def _seen(sim, owner, source, image):
@@ -185,21 +187,6 @@ class MirrorBoundary(WallDummyBoundary):
         height = state.face_offset[owner] + (image - state.position[owner]) @ normal
         seen[owner_faced] = (height[owner_faced] >= 0.0) == (owner_face[owner_faced] > 0)
         return seen
-
-    def _wall_motion(self, sim, t: float, points: np.ndarray):
-        """The tank's velocity and acceleration (world frame) at tank-frame ``points``: the
-        rigid field read off the motion at three points, the acceleration by a central
-        difference over 1e-4 s."""
-        dim = points.shape[1]
-        corners = np.vstack([np.zeros(dim), np.eye(dim)])
-
-        def field(time):
-            _, velocity = sim.motion.rigid_transform(time, corners)
-            return velocity[0] + points @ (velocity[1:] - velocity[0])
-
-        delta = 1e-4
-        before = max(t - delta, 0.0)
-        return field(t), (field(t + delta) - field(before)) / (t + delta - before)
 
     def pressure_points(self, sim):
         """The images as ``(positions, pressures, faces, face offsets)``: P_k + h at the

@@ -19,12 +19,14 @@ see (a checkerboard on a regular lattice: G of it vanishes) are left to the solv
 they move no particle.
 """
 
+from dataclasses import dataclass
+
 import numba as nb
 import numpy as np
 import scipy.sparse as sp
 
 from ...core.errors import CaseError
-from ...core.images import distance_weights, merged_rows
+from ...core.images import ImagePairs, distance_weights, merged_rows
 from ...core.interfaces import Projection
 from ...core.params import Param
 from ...core.sparse import FactoredMatrix
@@ -84,6 +86,19 @@ def gram_rows_loop(start, column, vector, row_of, dirichlet, boundary, weight):
     return indptr, indices, data, column_square, anchored
 
 
+@dataclass
+class _ImageRows:
+    """A step's image pairs as the exact projection uses them: the fluid's (merged into G's
+    rows: their eq. 4 vectors and the heads' part of G P by particle) and the plates' (no row
+    of G: their divergence only)."""
+
+    pairs: ImagePairs
+    vector: np.ndarray
+    head: np.ndarray
+    wall_pairs: ImagePairs
+    wall_vector: np.ndarray
+
+
 class ExactProjection(Projection):
     """A = (1 - epsilon) G_f^T G_f + epsilon A_lap over the free rows (G_f: the gradient's fluid
     rows and free columns; A_lap: the Laplacian model's PPE matrix), D = -G^T (with the walls'
@@ -114,7 +129,7 @@ class ExactProjection(Projection):
 
     def __init__(self, **values):
         super().__init__(**values)
-        # (step key, G by rows, the image pairs' (pairs, vectors, head part of G P) or None)
+        # (step key, G by rows, the step's _ImageRows or None)
         self._gradient = None
         self._offset = None  # (step key, the images' part of the right-hand side)
 
@@ -156,12 +171,12 @@ class ExactProjection(Projection):
                 / np.maximum(pairs.distance, 1e-300) ** 2)[:, None]
             # the fluid's pairs join G's rows; a plate particle's (no row of G) its divergence
             fluid_owned = sim.fluid[pairs.owner]
-            walls = (pairs.select(~fluid_owned), vector[~fluid_owned])
+            wall_pairs, wall_vector = pairs.select(~fluid_owned), vector[~fluid_owned]
             pairs, vector = pairs.select(fluid_owned), vector[fluid_owned]
             rows = merged_rows(*rows, pairs.starts(count), pairs.source, vector)
             head = np.column_stack([np.bincount(pairs.owner, weights=vector[:, d] * pairs.head,
                                                 minlength=count) for d in range(dim)])
-            extra = (pairs, vector, head, walls)
+            extra = _ImageRows(pairs, vector, head, wall_pairs, wall_vector)
         self._gradient = (key, rows, extra)
         return rows
 
@@ -212,7 +227,7 @@ class ExactProjection(Projection):
             owns = np.diff(start) > 0
             share = 1.0 / np.sqrt(1.0 - self.stabilisation) if increment else np.sqrt(
                 1.0 - self.stabilisation)
-            offset = -share * (gram.T @ extra[2][owns].ravel())
+            offset = -share * (gram.T @ extra.head[owns].ravel())
         scale = float(column_square[~boundary].mean()) if (~boundary).any() else 1.0
         diagonal = np.where(boundary, (1.0 - self.stabilisation) * scale, 0.0)
         if self.stabilisation > 0.0:
@@ -252,8 +267,10 @@ class ExactProjection(Projection):
         return 1.0 - self.stabilisation if self.blend == "pressure" else 1.0
 
     def rhs_offset(self, sim, dirichlet):
-        """The images' heads on the right-hand side: -(1 - epsilon) G^T g_h + epsilon h_lap
-        (g_h: the heads' part of G P; h_lap: of the Laplacian), None without images."""
+        """What this step's matrix adds to the right-hand side: with images, their heads,
+        -(1 - epsilon) G^T g_h + epsilon h_lap (g_h: the heads' part of G P; h_lap: of the
+        Laplacian), or -G^T g_h with the 'increment' blend, which also adds its lag epsilon (L -
+        G^T G) P^n; None when there is neither."""
         if self._offset is None or self._offset[0] != self._key(sim):
             return None
         return self._offset[1]
@@ -270,7 +287,7 @@ class ExactProjection(Projection):
         gradient = rows_product(start, column, vector,
                                 np.ascontiguousarray(pressure, dtype=np.float64))
         extra = self._gradient[2]
-        return gradient if extra is None else gradient + extra[2]
+        return gradient if extra is None else gradient + extra.head
 
     def _step_rows(self, sim):
         """G by rows if :meth:`matrix` built them at this step's positions, else None."""
@@ -295,15 +312,13 @@ class ExactProjection(Projection):
         out = rows_divergence(start, column, vector, velocity, target)
         extra = self._gradient[2]
         if extra is not None:
-            pairs, pair_vector = extra[0], extra[1]
-            out += np.where(target, self._mirrored_share() * pairs.divergence_term(
-                pair_vector, velocity), 0.0)
+            out += np.where(target, self._mirrored_share() * extra.pairs.divergence_term(
+                extra.vector, velocity), 0.0)
         rest = target & (np.diff(start) == 0)
         if rest.any():
             out[rest] = sim.gradient.divergence(hood, velocity, rest, sim.carries,
                                                 sim.fluid)[rest]
-            if extra is not None and extra[3][0].owner.size:
-                wall_pairs, wall_vector = extra[3]
-                out[rest] += wall_pairs.mirrored_divergence(
-                    wall_vector, velocity, self._mirrored_share())[rest]
+            if extra is not None and extra.wall_pairs.owner.size:
+                out[rest] += extra.wall_pairs.mirrored_divergence(
+                    extra.wall_vector, velocity, self._mirrored_share())[rest]
         return out
