@@ -82,24 +82,25 @@ def test_a_slide_along_the_floor_has_no_divergence_at_the_floor():
     assert divergence["wall-dummy"] > 1e3 * max(divergence["mirror"], 1e-12)
 
 
-@pytest.mark.parametrize("blend", ["pressure", "increment"])
-def test_still_water_between_mirror_walls_stays_hydrostatic(blend):
+@pytest.mark.parametrize("projection", [
+    ["components.projection.blend=pressure", "components.projection.stabilisation=0.0"],
+    ["components.projection.blend=increment", "components.projection.stabilisation=0.1"],
+    ["components.projection.type=laplacian"]], ids=["exact", "increment", "laplacian"])
+def test_still_water_between_mirror_walls_stays_hydrostatic(projection):
     # 0.2 m x 0.2 m at 20 mm, 200 steps of 1 ms (measured: 2.0e-4 m/s and 1960 Pa at the
-    # bottom both ways, against 1.8e-3 m/s and 1930 Pa with wall-dummy walls); with the
-    # Laplacian's share acting on the pressure the walls' heads and the source disagree at the
-    # floor (10 % too much pressure at the bottom), which 'pressure' avoids only with epsilon 0
-    epsilon = 0.0 if blend == "pressure" else 0.1
+    # bottom with the exact projection both ways, against 1.8e-3 m/s and 1930 Pa with
+    # wall-dummy walls; the Laplacian projection 1.4e-3 m/s and 1965 Pa, with wall-dummy
+    # walls 3.6e-3 m/s and 1909 Pa)
     case = load_case(EXAMPLES / "hydrostatic.toml", [
         "components.boundary.type=mirror", "case.spacing=0.02", "time.end=0.2",
-        f"components.projection.blend={blend}",
-        f"components.projection.stabilisation={epsilon}", "output.progress_every=0"])
+        *projection, "output.progress_every=0"])
     sim = build_simulation(case)
     with single_threaded_blas():
         while not sim.finished:
             sim.step()
     fluid = sim.fluid
     speed = np.linalg.norm(sim.state.velocity[fluid], axis=1).mean()
-    assert speed < 5e-4
+    assert speed < (2e-3 if "laplacian" in projection[0] else 5e-4)
     depth = case.values["geometry"]["tank"]["fill_depth"]
     expected = sim.settings.density * 9.81 * depth
     assert abs(sim.probe_values[0] - expected) < 0.01 * expected
@@ -114,12 +115,27 @@ def test_still_water_between_mirror_walls_stays_hydrostatic(blend):
     assert np.abs(sim.state.pressure[fluid] - hydrostatic).max() < 0.03 * expected
 
 
-def test_mirror_walls_refuse_an_approximate_projection():
-    case = load_case(EXAMPLES / "hydrostatic.toml", [
-        "components.boundary.type=mirror", "components.projection.type=laplacian",
-        "case.spacing=0.02", "output.progress_every=0"])
-    with pytest.raises(CaseError, match="exact"):
-        build_simulation(case)
+def test_mirror_walls_refuse_models_that_cannot_take_images():
+    from particleflow import models, probes
+    from particleflow.core.registry import Registry
+    from particleflow.models.projection.laplacian import LaplacianProjection
+
+    base = ["components.boundary.type=mirror", "case.spacing=0.02", "output.progress_every=0"]
+    # a gradient without eq. 4's pair form has no pairs for the images to join
+    with pytest.raises(CaseError, match="pair form"):
+        build_simulation(load_case(EXAMPLES / "hydrostatic.toml",
+                                   [*base, "components.gradient.type=koshizuka"]))
+
+    class Imageless(LaplacianProjection):
+        name = "imageless"
+        takes_images = False
+
+    registry = Registry(builtins=[models, probes], load_entry_points=False)
+    registry.add(Imageless)
+    case = load_case(EXAMPLES / "hydrostatic.toml", [*base, "components.projection.type="
+                                                     "imageless"], registry=registry)
+    with pytest.raises(CaseError, match="takes their mirror images"):
+        build_simulation(case, registry)
 
 
 def test_baffle_plates_between_mirror_walls_carry_the_water_at_rest():

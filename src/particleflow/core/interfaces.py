@@ -123,8 +123,10 @@ class Divergence(Component):
     family = "divergence"
 
     @abstractmethod
-    def apply(self, hood: Neighbourhood, velocity, target) -> np.ndarray:
-        """Return an (N,) array."""
+    def apply(self, hood: Neighbourhood, velocity, target, carries=None) -> np.ndarray:
+        """Return an (N,) array. ``carries``: the neighbours that enter the sums (a boolean
+        mask; None: every one). Walls that are mirror images, not particles, leave their
+        particles out of the pressure's divergence (models/boundary/mirror.py)."""
 
 
 class Source(Component):

@@ -26,6 +26,20 @@ def fresh_components(case, registry: Registry | None = None) -> dict:
     return components
 
 
+def _check_images(boundary, projection, gradient) -> None:
+    """Refuse, before any particle is laid out, models that cannot take a boundary's mirror
+    images: a projection whose matrix has no place for them, a gradient without eq. 4's pair
+    form (the images join its rows in the correction)."""
+    if not projection.takes_images:
+        raise CaseError("components.boundary.type",
+                        f"{boundary.name!r} walls need a projection that takes their mirror "
+                        f"images ('exact', 'laplacian'), not {projection.name!r}")
+    if not (hasattr(gradient, "pair_weight") and hasattr(gradient, "matrix_rows")):
+        raise CaseError("components.gradient.type",
+                        f"{boundary.name!r} walls need a gradient of eq. 4's pair form (the "
+                        f"images join its pairs), not {gradient.name!r}")
+
+
 def build_simulation(case, registry: Registry | None = None):
     """The simulation a validated case describes, with components of its own."""
     from ..geometry.layout import layout
@@ -38,10 +52,8 @@ def build_simulation(case, registry: Registry | None = None):
     radii = {use: ratio * spacing for use, ratio in v["influence_radius"].items()}
     components = fresh_components(case, registry)
     boundary, projection = components["boundary"], components["projection"]
-    if boundary.needs_images and not projection.takes_images:
-        raise CaseError("components.boundary.type",
-                        f"{boundary.name!r} walls need a projection that takes their mirror "
-                        f"images ('exact'), not {projection.name!r}")
+    if boundary.needs_images:
+        _check_images(boundary, projection, components["gradient"])
     boundary.configure(v["geometry"], spacing)
     wall_layers, dummy_layers = components["boundary"].layers(spacing, radii)
     check_memory(v, wall_layers + dummy_layers)

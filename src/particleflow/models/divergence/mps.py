@@ -23,10 +23,11 @@ class MPSDivergence(Divergence):
     name = "mps"
     reference = "Koshizuka, Nobe & Oka, Int. J. Numer. Meth. Fluids 26 (1998) 751-769"
 
-    def apply(self, hood, velocity, target):
+    def apply(self, hood, velocity, target, carries=None):
         count = hood.position.shape[0]
         out = np.empty(count)
-        everyone = np.ones(count, dtype=np.bool_)
+        counted = (np.ones(count, dtype=np.bool_) if carries is None
+                   else np.asarray(carries, dtype=np.bool_))
         return specialise(scalar_pair_sum, hood.kernel.weight, term=divergence_term)(
             hood.position, velocity, hood.neighbors.indptr, hood.neighbors.indices, target,
-            everyone, hood.re, hood.dimensions / hood.n0, out)
+            counted, hood.re, hood.dimensions / hood.n0, out)

@@ -19,19 +19,16 @@ see (a checkerboard on a regular lattice: G of it vanishes) are left to the solv
 they move no particle.
 """
 
-from dataclasses import dataclass
-
 import numba as nb
 import numpy as np
 import scipy.sparse as sp
 
 from ...core.errors import CaseError
-from ...core.images import ImagePairs, distance_weights, merged_rows
 from ...core.interfaces import Projection
 from ...core.params import Param
 from ...core.sparse import FactoredMatrix
-from ...core.specialise import specialise
 from ..gradient.momentum_conserving import rows_divergence, rows_product
+from .image_terms import ImageGradientRows, image_laplacian
 from .laplacian import LaplacianProjection
 
 
@@ -86,19 +83,6 @@ def gram_rows_loop(start, column, vector, row_of, dirichlet, boundary, weight):
     return indptr, indices, data, column_square, anchored
 
 
-@dataclass
-class _ImageRows:
-    """A step's image pairs as the exact projection uses them: the fluid's (merged into G's
-    rows: their eq. 4 vectors and the heads' part of G P by particle) and the plates' (no row
-    of G: their divergence only)."""
-
-    pairs: ImagePairs
-    vector: np.ndarray
-    head: np.ndarray
-    wall_pairs: ImagePairs
-    wall_vector: np.ndarray
-
-
 class ExactProjection(Projection):
     """A = (1 - epsilon) G_f^T G_f + epsilon A_lap over the free rows (G_f: the gradient's fluid
     rows and free columns; A_lap: the Laplacian model's PPE matrix), D = -G^T (with the walls'
@@ -129,8 +113,7 @@ class ExactProjection(Projection):
 
     def __init__(self, **values):
         super().__init__(**values)
-        # (step key, G by rows, the step's _ImageRows or None)
-        self._gradient = None
+        self._rows = ImageGradientRows()  # G by rows with the images, once per step
         self._offset = None  # (step key, the images' part of the right-hand side)
 
     @staticmethod
@@ -146,71 +129,19 @@ class ExactProjection(Projection):
 
     @staticmethod
     def _key(sim):
-        return (sim.state.step, id(sim.neighbors))
+        return ImageGradientRows.key(sim)
 
     def _gradient_rows(self, sim):
         """G by rows for this step's positions (built once per pressure stage), with the
-        boundary's image pairs appended."""
-        key = self._key(sim)
-        if self._gradient is not None and self._gradient[0] == key:
-            return self._gradient[1]
-        weight = self._pair_weight(sim)
-        hood = sim.neighbourhood("gradient")
-        rows = sim.gradient.matrix_rows(hood, sim.fluid, sim.carries)
-        images = sim.boundary.images(sim)
-        extra = None
-        if images is not None:
-            if getattr(sim.gradient, "correction", "none") != "none":
-                raise CaseError("components.gradient.correction",
-                                "mirror images take eq. 4's plain pair form; a renormalised "
-                                "gradient's pair matrices are not defined across a wall")
-            pairs = images.within(hood.re)
-            count, dim = hood.position.shape
-            vector = (hood.dimensions / hood.n0) * pairs.offset * (
-                specialise(distance_weights, weight)(pairs.distance, hood.re)
-                / np.maximum(pairs.distance, 1e-300) ** 2)[:, None]
-            # the fluid's pairs join G's rows; a plate particle's (no row of G) its divergence
-            fluid_owned = sim.fluid[pairs.owner]
-            wall_pairs, wall_vector = pairs.select(~fluid_owned), vector[~fluid_owned]
-            pairs, vector = pairs.select(fluid_owned), vector[fluid_owned]
-            rows = merged_rows(*rows, pairs.starts(count), pairs.source, vector)
-            head = np.column_stack([np.bincount(pairs.owner, weights=vector[:, d] * pairs.head,
-                                                minlength=count) for d in range(dim)])
-            extra = _ImageRows(pairs, vector, head, wall_pairs, wall_vector)
-        self._gradient = (key, rows, extra)
-        return rows
-
-    def _image_laplacian(self, sim, dirichlet, anchored):
-        """The images' part of the Laplacian model's matrix (eq. 5's pairs with P_m = P_k +
-        h_m) over the free rows, and its known part on the right-hand side; None without
-        images."""
-        images = sim.boundary.images(sim)
-        if images is None:
-            return None
-        hood = sim.neighbourhood("laplacian")
-        pairs = images.within(hood.re)
-        coefficient = (2.0 * hood.dimensions / (hood.n0 * hood.lam)) * specialise(
-            distance_weights, hood.kernel.weight)(pairs.distance, hood.re)
-        row_of = sim.pressure_row
-        free = ~dirichlet[pairs.owner]
-        coupled = free & ~dirichlet[pairs.source]
-        size = sim.pressure_particles.size
-        here, there = row_of[pairs.owner], row_of[pairs.source]
-        matrix = sp.csr_matrix(
-            (np.concatenate([coefficient[free], -coefficient[coupled]]),
-             (np.concatenate([here[free], here[coupled]]),
-              np.concatenate([here[free], there[coupled]]))), shape=(size, size))
-        anchored[here[free & dirichlet[pairs.source]]] = True
-        offset = np.bincount(here[free], weights=(coefficient * pairs.head)[free],
-                             minlength=size)
-        return matrix, offset
+        boundary's image pairs appended, and the step's image rows (None without images)."""
+        return self._rows.build(sim, self._pair_weight(sim))
 
     def matrix(self, sim, dirichlet):
         """A as a :class:`FactoredMatrix`: U = sqrt(1 - epsilon) G_f, V = epsilon A_lap, the
         Dirichlet rows' (1 - epsilon) share of the diagonal in d. Forming G^T G cost two thirds
         of the assembly and more than applying it in the two or three CG iterations a step
         takes (docs/performance.md); the hierarchy's rebuilds form it from U."""
-        start, column, vector = self._gradient_rows(sim)
+        (start, column, vector), extra = self._gradient_rows(sim)
         rows = sim.pressure_particles
         boundary = dirichlet[rows]
         indptr, indices, data, column_square, anchored = gram_rows_loop(
@@ -218,7 +149,6 @@ class ExactProjection(Projection):
             np.sqrt(1.0 - self.stabilisation))
         size = rows.size
         gram = sp.csr_matrix((data, indices, indptr), shape=(indptr.size - 1, size))
-        extra = self._gradient[2]
         offset = None
         increment = self.blend == "increment" and 0.0 < self.stabilisation < 1.0
         if extra is not None and self.stabilisation < 1.0:
@@ -232,7 +162,7 @@ class ExactProjection(Projection):
         diagonal = np.where(boundary, (1.0 - self.stabilisation) * scale, 0.0)
         if self.stabilisation > 0.0:
             laplacian, laplacian_anchored = LaplacianProjection().matrix(sim, dirichlet)
-            images = self._image_laplacian(sim, dirichlet, laplacian_anchored)
+            images = image_laplacian(sim, dirichlet, laplacian_anchored)
             if images is not None:
                 laplacian = laplacian + images[0]
                 if not increment:  # in the increment the heads cancel
@@ -280,37 +210,29 @@ class ExactProjection(Projection):
         matrix the PPE solved (the gradient model's own pair loop gives the same to round-off,
         at about four times the cost: docs/performance.md), or None before this step's
         :meth:`matrix`."""
-        rows = self._step_rows(sim)
-        if rows is None:
+        built = self._rows.current(sim)
+        if built is None:
             return None
-        start, column, vector = rows
+        (start, column, vector), extra = built
         gradient = rows_product(start, column, vector,
                                 np.ascontiguousarray(pressure, dtype=np.float64))
-        extra = self._gradient[2]
         return gradient if extra is None else gradient + extra.head
-
-    def _step_rows(self, sim):
-        """G by rows if :meth:`matrix` built them at this step's positions, else None."""
-        if self._gradient is None or self._gradient[0] != self._key(sim):
-            return None
-        return self._gradient[1]
 
     def divergence(self, sim, velocity, target):
         """-G^T u with the walls' velocity: at the fluid particles from this step's G rows
         when :meth:`matrix` has built them (the same sums, grouped by row), at the others (the
         walls, which have no row of G) by the gradient model's pair loop."""
         self._pair_weight(sim)
-        rows = self._step_rows(sim)
-        if rows is None and sim.boundary.images(sim) is not None:
-            rows = self._gradient_rows(sim)  # the images exist only in the rows
+        built = self._rows.current(sim)
+        if built is None and sim.boundary.images(sim) is not None:
+            built = self._gradient_rows(sim)  # the images exist only in the rows
         hood = sim.neighbourhood("gradient")
-        if rows is None:
+        if built is None:
             return sim.gradient.divergence(hood, velocity, target, sim.carries, sim.fluid)
-        start, column, vector = rows
+        (start, column, vector), extra = built
         velocity = np.ascontiguousarray(velocity, dtype=np.float64)
         target = np.asarray(target, dtype=np.bool_)
         out = rows_divergence(start, column, vector, velocity, target)
-        extra = self._gradient[2]
         if extra is not None:
             out += np.where(target, self._mirrored_share() * extra.pairs.divergence_term(
                 extra.vector, velocity), 0.0)
