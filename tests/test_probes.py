@@ -37,7 +37,13 @@ def test_wall_probe_reads_a_hydrostatic_field_within_3_percent(coarse_sloshing, 
 
 
 def test_probes_move_with_the_tank(coarse_sloshing):
-    sim = build_simulation(coarse_sloshing)
+    # the particle wall's probes: mirror walls' images are those of the last PPE and carry the
+    # tank's acceleration in their heads (tests/test_contracts.py holds them to a fluid at
+    # rest in the accelerating tank), so a field carried rigidly without a step is not theirs
+    from particleflow.api import with_overrides
+
+    sim = build_simulation(with_overrides(coarse_sloshing, ["components.boundary.type="
+                                                            "wall-dummy"]))
     depth = coarse_sloshing.values["geometry"]["tank"]["fill_depth"]
     sim.state.pressure = hydrostatic(sim, depth)
     at_rest = {p.name: p.read(sim) for p in sim.probes}

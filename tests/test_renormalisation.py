@@ -110,11 +110,13 @@ def test_the_step_relaxes_the_correction_and_a_resumed_run_repeats_it(tmp_path):
     from particleflow.study.spec import case_with_overrides
     from particleflow.testing import TINY_DAM_BREAK
 
+    # a renormalised pair is not defined across a mirror wall: the particle wall's
     correction = {"components.gradient": {"type": "wendland-pair", "correction": "symmetric",
-                                          "relaxation_time": 0.01, "smoothing": 1}}
+                                          "relaxation_time": 0.01, "smoothing": 1},
+                  "components.boundary.type": "wall-dummy"}
     sim = build_simulation(case_from_text(TINY_DAM_BREAK, [
         'components.gradient={ type = "wendland-pair", correction = "symmetric", '
-        'relaxation_time = 0.01 }']))
+        'relaxation_time = 0.01 }', "components.boundary.type=wall-dummy"]))
     for _ in range(30):
         sim.step()
     before = sim.state.renormalisation.copy()

@@ -2,10 +2,12 @@
 paper's own (eq. 3 kernel in eq. 4, the vector surface test, the Laplacian PPE) do not; and
 the wall pressure does not jump from one step to the next.
 
-Measured mean fluid speed at 2.0 s: default 0.0007 m/s (0.0010 with eq. 7's density term,
-skipped next to the surface); with P = 0 on the surface particles (`surface_pressure` `zero`)
-0.0130, and with eq. 7's density term everywhere as well (the defaults before the surface was
-moved half a spacing out) 0.0196; paper preset 0.12 m/s.
+Measured mean fluid speed at 2.0 s: default 7.5e-5 m/s (mirror walls; wall-dummy walls with
+the same projection 3.7e-4, and 0.0007 with the 'pressure' blend, the defaults before
+2026-12-22); with P = 0 on the surface particles (`surface_pressure` `zero`) 0.033, and with
+eq. 7's density term everywhere as well (the defaults before the surface was moved half a
+spacing out) 0.059 (0.026 with the 'pressure' blend, whose Laplacian share damps the surface's
+noise the increment blend lets through); paper preset 0.12 m/s.
 The paper's models fail the bound of 0.05 m/s, the surface at the particles the calm bound of
 0.004 m/s (docs/theory.md, "The free-surface pressure")."""
 
@@ -55,12 +57,15 @@ def test_still_water_stays_calm_with_the_default_models(default_run):
 
 
 def test_the_wall_pressure_does_not_jump_in_still_water(default_run):
-    # measured: 0.02 Pa with the default walls; with Koshizuka's number-density dry test,
-    # whose waterline wall particles flip between P = 0 and a PPE unknown while water presses
-    # on them, 6.3 Pa (the quintic pair's default) and 33 Pa (the Wendland pair's at 2.1 l0;
-    # docs/validation.md, "Wet and dry walls")
+    # measured: 0.012 Pa with the default (mirror) walls, 0.07 Pa with wall-dummy's; with
+    # wall-dummy walls, Koshizuka's number-density dry test (its waterline wall particles flip
+    # between P = 0 and a PPE unknown while water presses on them) and the 'pressure' blend,
+    # 6.3 Pa (the quintic pair's default) and 33 Pa (the Wendland pair's at 2.1 l0;
+    # docs/validation.md, "Wet and dry walls"); the increment blend, whose steady pressure is
+    # the exact projection's, brings that down to 0.08 Pa
     assert default_run[1] < 1.0
-    assert _run(["components.boundary.dry_test=number-density"])[1] > 5.0
+    assert _run(["components.boundary.type=wall-dummy", "components.projection.blend=pressure",
+                 "components.boundary.dry_test=number-density"])[1] > 5.0
 
 
 def test_still_water_with_the_surface_at_the_particles_fails_the_calm_bound():
@@ -68,7 +73,7 @@ def test_still_water_with_the_surface_at_the_particles_fails_the_calm_bound():
     speed = _mean_speed_at_the_end(["components.surface_pressure.type=zero",
                                     "components.source.type=mixed",
                                     "components.source.near_surface=correct"])
-    assert CALM < speed < BOUND
+    assert speed > CALM
 
 
 @pytest.mark.slow

@@ -16,7 +16,8 @@ from particleflow.io.case_file import build_simulation, load_case
 from cases import EXAMPLES
 
 TANK_20MM = ["case.spacing=0.02", "geometry.tank.height=0.5", "geometry.tank.fill_depth=0.24",
-             "time.dt=1e-3", "time.end=0.01", "motion.amplitude=0", "output.progress_every=0"]
+             "time.dt=1e-3", "time.end=0.01", "motion.amplitude=0", "output.progress_every=0",
+             "components.boundary.type=wall-dummy"]
 
 
 def _rows_left_of_the_tank(extra):

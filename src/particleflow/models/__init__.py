@@ -60,15 +60,16 @@ BUILTINS = (
 #: What a case gets for a family it does not name: the best set measured (docs/validation.md,
 #: "Ranking the remedies"). Against the paper's (PAPER below): eq. 4's pair form with a quintic
 #: weight at 2.8 l0, whose particle lattice does not shear out (still water at 0.0001 against
-#: 0.0104 m/s with the Wendland pair, the wall pressure within 10 % of linear theory), with as
-#: many pressure-carrying wall layers as that radius reaches (two); the
-#: number-density-then-vector surface test, a surface particle staying surface on thresholds
-#: 10 % looser (fewer flags that turn back each step in the violent stage); and the exact
-#: projection, whose corrected velocity
-#: is divergence-free in the gradient's own discretisation (no step-to-step pressure
-#: alternation), with the projection's own divergence as the whole source (eq. 7's density
-#: term pumped noise into still water), and the free surface half a spacing beyond its
-#: particles.
+#: 0.0104 m/s with the Wendland pair); the number-density-then-vector surface test, a surface
+#: particle staying surface on thresholds 10 % looser (fewer flags that turn back each step in
+#: the violent stage); the exact projection, whose corrected velocity is divergence-free in the
+#: gradient's own discretisation (no step-to-step pressure alternation), its Laplacian share
+#: acting on the pressure's change only (a steady pressure is the exact projection's), with the
+#: projection's own divergence as the whole source (eq. 7's density term pumped noise into
+#: still water) and the free surface half a spacing beyond its particles; and the tank's walls
+#: as mirror images of the fluid, so the water next to a wall slides along it (with
+#: pressure-carrying wall particles eq. 4's pairs leaned along the wall and held it: the wall
+#: pressure 13-15 % off linear theory at 4 mm, within 5 % with the images).
 DEFAULTS = {
     "kernel": "nonsingular",
     "gradient": "quintic-pair",
@@ -77,11 +78,11 @@ DEFAULTS = {
     "source": "divergence",
     "free_surface": "combined",
     "surface_pressure": "extrapolated",
-    "boundary": "wall-dummy",
+    "boundary": "mirror",
     "collision": "koshizuka",
     "linear_solver": "amg-cg",
     "motion": "fixed",
-    "projection": "exact",
+    "projection": {"type": "exact", "blend": "increment"},
     "shifting": "none",
 }
 

@@ -38,6 +38,12 @@ def _check_images(boundary, projection, gradient) -> None:
         raise CaseError("components.gradient.type",
                         f"{boundary.name!r} walls need a gradient of eq. 4's pair form (the "
                         f"images join its pairs), not {gradient.name!r}")
+    if getattr(gradient, "correction", "none") != "none":
+        raise CaseError("components.gradient.correction",
+                        f"{boundary.name!r} walls take eq. 4's plain pair form: a renormalised "
+                        f"pair's matrices are not defined across a wall (use "
+                        f"components.boundary.type = \"wall-dummy\" with a renormalised "
+                        f"gradient)")
 
 
 def build_simulation(case, registry: Registry | None = None):
