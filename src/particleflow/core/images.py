@@ -110,3 +110,84 @@ def distance_weights(distance, re, w):
     for e in nb.prange(distance.size):
         out[e] = w(distance[e], re)
     return out
+
+
+@nb.njit(cache=True)
+def _candidate_slots(i, own_slot, slot_of, indptr, indices, buffer):
+    """The carrier slots of i and of its carrying neighbours, ascending (the lists are sorted
+    by particle index, and slots follow it); returns how many."""
+    count = 0
+    placed = False
+    for e in range(indptr[i], indptr[i + 1]):
+        slot = slot_of[indices[e]]
+        if slot < 0:
+            continue
+        if not placed and slot > own_slot:
+            buffer[count] = own_slot
+            count += 1
+            placed = True
+        buffer[count] = slot
+        count += 1
+    if not placed:
+        buffer[count] = own_slot
+        count += 1
+    return count
+
+
+@nb.njit(cache=True)
+def _owner_pairs(i, found, buffer, position, image_position, image_of_slot, reach2, tiny2,
+                 owner_out, image_out, fill, write):
+    """The pairs of owner i with the images of its ``found`` candidate slots, counted (and
+    written from ``fill`` on when ``write``); returns the count."""
+    count = 0
+    for g in range(image_of_slot.shape[0]):
+        for c in range(found):
+            m = image_of_slot[g, buffer[c]]
+            if m < 0:
+                continue
+            r2 = 0.0
+            for d in range(position.shape[1]):
+                gap = image_position[m, d] - position[i, d]
+                r2 += gap * gap
+            if r2 <= reach2 and r2 > tiny2:
+                if write:
+                    owner_out[fill + count] = i
+                    image_out[fill + count] = m
+                count += 1
+    return count
+
+
+@nb.njit(cache=True)
+def image_pairs_search(position, image_position, image_of_slot, carriers, slot_of, owners,
+                       indptr, indices, reach, tiny):
+    """The (owner, image) pairs closer than ``reach`` and farther than ``tiny``, sorted by
+    owner and then image, from the neighbour lists: an image across a wall (or a corner) is
+    no closer to a particle on the same side than its source is, so the sources of an
+    owner's images are the owner and its neighbours.
+
+    ``image_of_slot[g, s]``: the image of carrier slot s in group g (a wall, then the
+    corners), -1 for none, the images numbered group by group in slot order; ``slot_of``: a
+    particle's carrier slot or -1; ``owners``: the carrier slots that may own pairs,
+    ascending. Returns the owners (particle indices) and the images."""
+    reach2, tiny2 = reach * reach, tiny * tiny
+    widest = 1
+    for a in range(owners.size):
+        i = carriers[owners[a]]
+        widest = max(widest, indptr[i + 1] - indptr[i] + 1)
+    buffer = np.empty(widest, dtype=np.int64)
+    start = np.zeros(owners.size + 1, dtype=np.int64)
+    none = np.empty(0, dtype=np.int64)
+    for a in range(owners.size):
+        i = carriers[owners[a]]
+        found = _candidate_slots(i, owners[a], slot_of, indptr, indices, buffer)
+        start[a + 1] = start[a] + _owner_pairs(i, found, buffer, position, image_position,
+                                               image_of_slot, reach2, tiny2, none, none, 0,
+                                               False)
+    owner_out = np.empty(start[owners.size], dtype=np.int64)
+    image_out = np.empty(start[owners.size], dtype=np.int64)
+    for a in range(owners.size):
+        i = carriers[owners[a]]
+        found = _candidate_slots(i, owners[a], slot_of, indptr, indices, buffer)
+        _owner_pairs(i, found, buffer, position, image_position, image_of_slot, reach2, tiny2,
+                     owner_out, image_out, start[a], True)
+    return owner_out, image_out

@@ -7,7 +7,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ...core.errors import CaseError
-from ...core.images import ImagePairs
+from ...core.images import ImagePairs, image_pairs_search
 from ...core.state import FLUID, WALL
 from .wall_dummy import WallDummyBoundary
 
@@ -149,16 +149,24 @@ class MirrorBoundary(WallDummyBoundary):
                               np.zeros(0), np.zeros((0, dim, dim)), empty)
         # a carrier within reach of an image is within reach of the wall: the sources' set
         candidates = np.flatnonzero(np.logical_or.reduce([close for _, _, close in near]))
-        found = cKDTree(image_world).sparse_distance_matrix(
-            cKDTree(state.position[carriers[candidates]]), reach, output_type="coo_matrix")
-        owner = carriers[candidates[found.col]]
-        image_of = found.row
+        image_of_slot = np.full((len(sources), carriers.size), -1, dtype=np.int64)
+        first = 0
+        for group, slots in enumerate(sources):
+            image_of_slot[group, slots] = first + np.arange(slots.size)
+            first += slots.size
+        slot_of = np.full(state.count, -1, dtype=np.int64)
+        slot_of[carriers] = np.arange(carriers.size)
+        neighbors = sim.neighbors
+        if neighbors is None:  # a probe read before the first step's search (a fresh start)
+            from ...core.neighbors import find_neighbors
+
+            neighbors = find_neighbors(state.position, s.search_radius)
         # a distance of 0 is no pair (a particle on the wall is its own image)
-        keep = found.data > 1e-9 * s.spacing
-        keep &= self._seen(sim, owner, source[image_of], image_world[image_of])
+        owner, image_of = image_pairs_search(
+            state.position, image_world, image_of_slot, carriers, slot_of, candidates,
+            neighbors.indptr, neighbors.indices, reach, 1e-9 * s.spacing)
+        keep = self._seen(sim, owner, source[image_of], image_world[image_of])
         owner, image_of = owner[keep], image_of[keep]
-        order = np.lexsort((image_of, owner))
-        owner, image_of = owner[order], image_of[order]
         offset = image_world[image_of] - state.position[owner]
         world_turn = np.einsum("ab,ebc,dc->ead", rotation, turn_local, rotation)
         return ImagePairs(owner, source[image_of], offset, head[image_of],
