@@ -115,6 +115,27 @@ def test_still_water_between_mirror_walls_stays_hydrostatic(projection):
     assert np.abs(sim.state.pressure[fluid] - hydrostatic).max() < 0.03 * expected
 
 
+def test_the_exact_projections_laplacian_share_is_the_laplacian_projections_with_images():
+    # epsilon = 1 leaves only the blend's Laplacian share: the Laplacian projection's matrix
+    # and heads, each image pair counted once (a share that took the Laplacian projection's
+    # matrix, images and all, and added the images again had them twice)
+    from particleflow.core.sparse import assembled
+    from particleflow.models.projection.laplacian import LaplacianProjection
+
+    sim = _ready("mirror", ["components.projection.stabilisation=1.0",
+                            "components.projection.blend=pressure"], jitter=0.05)
+    dirichlet = np.zeros(sim.state.count, dtype=np.bool_)
+    dirichlet[sim.state.surface] = True
+    share, _ = sim.projection.matrix(sim, dirichlet)
+    laplacian = LaplacianProjection()
+    alone, _ = laplacian.matrix(sim, dirichlet)
+    difference = assembled(share) - alone
+    assert abs(difference).max() < 1e-9 * abs(alone).max()
+    heads = laplacian.rhs_offset(sim, dirichlet)
+    assert np.abs(heads).max() > 0.0
+    assert np.allclose(sim.projection.rhs_offset(sim, dirichlet), heads, rtol=1e-12, atol=0.0)
+
+
 def test_mirror_walls_refuse_models_that_cannot_take_images():
     from particleflow import models, probes
     from particleflow.core.registry import Registry

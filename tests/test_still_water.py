@@ -6,7 +6,7 @@ Measured mean fluid speed at 2.0 s: default 7.5e-5 m/s (mirror walls; wall-dummy
 the same projection 3.7e-4, and 0.0007 with the 'pressure' blend, the defaults before
 2026-12-22); with P = 0 on the surface particles (`surface_pressure` `zero`) 0.033, and with
 eq. 7's density term everywhere as well (the defaults before the surface was moved half a
-spacing out) 0.059 (0.026 with the 'pressure' blend, whose Laplacian share damps the surface's
+spacing out) 0.059 (0.019 with the 'pressure' blend, whose Laplacian share damps the surface's
 noise the increment blend lets through); paper preset 0.12 m/s.
 The paper's models fail the bound of 0.05 m/s, the surface at the particles the calm bound of
 0.004 m/s (docs/theory.md, "The free-surface pressure")."""
@@ -57,7 +57,7 @@ def test_still_water_stays_calm_with_the_default_models(default_run):
 
 
 def test_the_wall_pressure_does_not_jump_in_still_water(default_run):
-    # measured: 0.012 Pa with the default (mirror) walls, 0.07 Pa with wall-dummy's; with
+    # measured: 0.013 Pa with the default (mirror) walls, 0.07 Pa with wall-dummy's; with
     # wall-dummy walls, Koshizuka's number-density dry test (its waterline wall particles flip
     # between P = 0 and a PPE unknown while water presses on them) and the 'pressure' blend,
     # 6.3 Pa (the quintic pair's default) and 33 Pa (the Wendland pair's at 2.1 l0;

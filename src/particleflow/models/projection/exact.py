@@ -161,7 +161,7 @@ class ExactProjection(Projection):
         scale = float(column_square[~boundary].mean()) if (~boundary).any() else 1.0
         diagonal = np.where(boundary, (1.0 - self.stabilisation) * scale, 0.0)
         if self.stabilisation > 0.0:
-            laplacian, laplacian_anchored = LaplacianProjection().matrix(sim, dirichlet)
+            laplacian, laplacian_anchored = LaplacianProjection.particle_matrix(sim, dirichlet)
             images = image_laplacian(sim, dirichlet, laplacian_anchored)
             if images is not None:
                 laplacian = laplacian + images[0]

@@ -33,13 +33,19 @@ class LaplacianProjection(Projection):
         self._rows = ImageGradientRows()  # the correction's G with the images, once per step
         self._offset = None  # (step key, the images' part of the right-hand side)
 
-    def matrix(self, sim, dirichlet):
+    @staticmethod
+    def particle_matrix(sim, dirichlet):
+        """The Laplacian model's matrix over the particles alone (no image pairs), and its
+        anchored rows."""
         import scipy.sparse as sp
 
         indptr, indices, data, anchored = sim.laplacian.matrix(
             sim.neighbourhood("laplacian"), sim.pressure_row, dirichlet)
         size = sim.pressure_particles.size
-        matrix = sp.csr_matrix((data, indices, indptr), shape=(size, size))
+        return sp.csr_matrix((data, indices, indptr), shape=(size, size)), anchored
+
+    def matrix(self, sim, dirichlet):
+        matrix, anchored = self.particle_matrix(sim, dirichlet)
         images = image_laplacian(sim, dirichlet, anchored)
         if images is not None:
             matrix = matrix + images[0]
