@@ -191,3 +191,63 @@ def image_pairs_search(position, image_position, image_of_slot, carriers, slot_o
         _owner_pairs(i, found, buffer, position, image_position, image_of_slot, reach2, tiny2,
                      owner_out, image_out, start[a], True)
     return owner_out, image_out
+
+
+@nb.njit(cache=True)
+def reflected_images(local, axes, wheres, inwards, reach):
+    """The images of the carriers (tank-frame positions ``local``) across each wall within
+    ``reach`` of it (wall w: coordinate ``axes[w]`` at ``wheres[w]``, the tank on the side
+    of ``inwards[w]``), then across both walls of each corner (pairs of walls of different
+    axes, in order), numbered group by group in slot order.
+
+    Returns the images' source slots, tank-frame positions and groups, the table
+    ``image_of_slot[group, slot]`` (-1: none) and whether each slot is within reach of any
+    wall."""
+    count, dim = local.shape
+    walls = axes.size
+    close = np.zeros((walls, count), dtype=np.bool_)
+    for w in range(walls):
+        for slot in range(count):
+            distance = inwards[w] * (local[slot, axes[w]] - wheres[w])
+            close[w, slot] = distance > 0.0 and distance < reach
+    corners = []
+    for a in range(walls):
+        for b in range(a + 1, walls):
+            if axes[a] != axes[b]:
+                corners.append((a, b))
+    groups = walls + len(corners)
+    image_of_slot = np.full((groups, count), -1, dtype=np.int64)
+    total = 0
+    for g in range(groups):
+        for slot in range(count):
+            if g < walls:
+                inside = close[g, slot]
+            else:
+                a, b = corners[g - walls]
+                inside = close[a, slot] and close[b, slot]
+            if inside:
+                image_of_slot[g, slot] = total
+                total += 1
+    source_slot = np.empty(total, dtype=np.int64)
+    group_of = np.empty(total, dtype=np.int64)
+    image = np.empty((total, dim))
+    for g in range(groups):
+        for slot in range(count):
+            m = image_of_slot[g, slot]
+            if m < 0:
+                continue
+            source_slot[m] = slot
+            group_of[m] = g
+            for d in range(dim):
+                image[m, d] = local[slot, d]
+            if g < walls:
+                image[m, axes[g]] = 2.0 * wheres[g] - local[slot, axes[g]]
+            else:
+                a, b = corners[g - walls]
+                image[m, axes[a]] = 2.0 * wheres[a] - local[slot, axes[a]]
+                image[m, axes[b]] = 2.0 * wheres[b] - local[slot, axes[b]]
+    near = np.zeros(count, dtype=np.bool_)
+    for w in range(walls):
+        for slot in range(count):
+            near[slot] = near[slot] or close[w, slot]
+    return source_slot, image, group_of, image_of_slot, near

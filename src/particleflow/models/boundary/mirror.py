@@ -7,7 +7,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ...core.errors import CaseError
-from ...core.images import ImagePairs, image_pairs_search
+from ...core.images import ImagePairs, image_pairs_search, reflected_images
 from ...core.state import FLUID, WALL
 from .wall_dummy import WallDummyBoundary
 
@@ -107,34 +107,20 @@ class MirrorBoundary(WallDummyBoundary):
         shift, rotation = sim.motion.frame(t, dim)
         carriers = np.flatnonzero(sim.carries)
         local = (state.position[carriers] - shift) @ rotation
-        sources, points, reflections = [], [], []
-        near = []
-        for axis, where, inward in self._planes:
-            distance = inward * (local[:, axis] - where)
-            close = (distance > 0.0) & (distance < reach)
-            near.append((axis, where, close))
-            image = local[close].copy()
-            image[:, axis] = 2.0 * where - image[:, axis]
+        axes = np.array([axis for axis, _, _ in self._planes], dtype=np.int64)
+        wheres = np.array([where for _, where, _ in self._planes])
+        inwards = np.array([inward for _, _, inward in self._planes])
+        source_slot, image_local, group_of, image_of_slot, near = reflected_images(
+            np.ascontiguousarray(local), axes, wheres, inwards, reach)
+        source = carriers[source_slot]
+        # each group's reflection in the world frame: one wall's, or a corner's (-I)
+        turns = []
+        for axis in axes:
             turn = np.eye(dim)
             turn[axis, axis] = -1.0
-            sources.append(np.flatnonzero(close))
-            points.append(image)
-            reflections.append(np.broadcast_to(turn, (image.shape[0], dim, dim)))
-        for a, (axis_a, where_a, close_a) in enumerate(near):
-            for axis_b, where_b, close_b in near[a + 1:]:
-                if axis_a == axis_b:
-                    continue
-                both = close_a & close_b
-                image = local[both].copy()
-                image[:, axis_a] = 2.0 * where_a - image[:, axis_a]
-                image[:, axis_b] = 2.0 * where_b - image[:, axis_b]
-                sources.append(np.flatnonzero(both))
-                points.append(image)
-                reflections.append(np.broadcast_to(-np.eye(dim), (image.shape[0], dim, dim)))
-        source_slot = np.concatenate(sources)  # index into ``carriers``
-        source = carriers[source_slot]
-        image_local = np.concatenate(points)
-        turn_local = np.concatenate(reflections)
+            turns.append(rotation @ turn @ rotation.T)
+        corners = image_of_slot.shape[0] - axes.size
+        group_turn = np.array(turns + [-np.eye(dim)] * corners)
         image_world = image_local @ rotation.T + shift
         # the wall between a source and its image: where its velocity and acceleration are
         middle = 0.5 * (local[source_slot] + image_local)
@@ -148,12 +134,7 @@ class MirrorBoundary(WallDummyBoundary):
             return ImagePairs(np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), empty,
                               np.zeros(0), np.zeros((0, dim, dim)), empty)
         # a carrier within reach of an image is within reach of the wall: the sources' set
-        candidates = np.flatnonzero(np.logical_or.reduce([close for _, _, close in near]))
-        image_of_slot = np.full((len(sources), carriers.size), -1, dtype=np.int64)
-        first = 0
-        for group, slots in enumerate(sources):
-            image_of_slot[group, slots] = first + np.arange(slots.size)
-            first += slots.size
+        candidates = np.flatnonzero(near)
         slot_of = np.full(state.count, -1, dtype=np.int64)
         slot_of[carriers] = np.arange(carriers.size)
         neighbors = sim.neighbors
@@ -168,9 +149,8 @@ class MirrorBoundary(WallDummyBoundary):
         keep = self._seen(sim, owner, source[image_of], image_world[image_of])
         owner, image_of = owner[keep], image_of[keep]
         offset = image_world[image_of] - state.position[owner]
-        world_turn = np.einsum("ab,ebc,dc->ead", rotation, turn_local, rotation)
         return ImagePairs(owner, source[image_of], offset, head[image_of],
-                          world_turn[image_of], wall_velocity[image_of])
+                          group_turn[group_of[image_of]], wall_velocity[image_of])
 
     @staticmethod
     def _seen(sim, owner, source, image):
