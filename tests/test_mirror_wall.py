@@ -146,6 +146,10 @@ def test_mirror_walls_refuse_models_that_cannot_take_images():
     with pytest.raises(CaseError, match="pair form"):
         build_simulation(load_case(EXAMPLES / "hydrostatic.toml",
                                    [*base, "components.gradient.type=koshizuka"]))
+    # nor is a renormalised pair's matrix defined across a wall
+    with pytest.raises(CaseError, match="renormalised"):
+        build_simulation(load_case(EXAMPLES / "hydrostatic.toml",
+                                   [*base, "components.gradient.correction=symmetric"]))
 
     class Imageless(LaplacianProjection):
         name = "imageless"

@@ -44,7 +44,7 @@ class MirrorBoundary(WallDummyBoundary):
 
     def __init__(self, **values):
         super().__init__(**values)
-        self._planes = None
+        self._planes = None  # the walls' (axes, positions, inward signs) as arrays
         self._extent = None  # the tank's inner (width, height)
         self._plates = None  # the baffle plates' particles, by index
         self._images = None  # (step key, ImagePairs)
@@ -57,7 +57,8 @@ class MirrorBoundary(WallDummyBoundary):
         planes = [(0, 0.0, 1.0), (0, float(tank["width"]), -1.0), (1, 0.0, 1.0)]
         if tank["roof"]:
             planes.append((1, float(tank["height"]), -1.0))
-        self._planes = planes
+        axes, wheres, inwards = zip(*planes)
+        self._planes = (np.array(axes, dtype=np.int64), np.array(wheres), np.array(inwards))
         self._extent = (float(tank["width"]), float(tank["height"]))
 
     def carries_pressure(self, kind):
@@ -107,9 +108,7 @@ class MirrorBoundary(WallDummyBoundary):
         shift, rotation = sim.motion.frame(t, dim)
         carriers = np.flatnonzero(sim.carries)
         local = (state.position[carriers] - shift) @ rotation
-        axes = np.array([axis for axis, _, _ in self._planes], dtype=np.int64)
-        wheres = np.array([where for _, where, _ in self._planes])
-        inwards = np.array([inward for _, _, inward in self._planes])
+        axes, wheres, inwards = self._planes
         source_slot, image_local, group_of, image_of_slot, near = reflected_images(
             np.ascontiguousarray(local), axes, wheres, inwards, reach)
         source = carriers[source_slot]

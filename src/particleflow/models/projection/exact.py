@@ -28,7 +28,7 @@ from ...core.interfaces import Projection
 from ...core.params import Param
 from ...core.sparse import FactoredMatrix
 from ..gradient.momentum_conserving import rows_divergence, rows_product
-from .image_terms import ImageGradientRows, image_laplacian
+from .image_terms import ImageGradientRows
 from .laplacian import LaplacianProjection
 
 
@@ -161,13 +161,11 @@ class ExactProjection(Projection):
         scale = float(column_square[~boundary].mean()) if (~boundary).any() else 1.0
         diagonal = np.where(boundary, (1.0 - self.stabilisation) * scale, 0.0)
         if self.stabilisation > 0.0:
-            laplacian, laplacian_anchored = LaplacianProjection.particle_matrix(sim, dirichlet)
-            images = image_laplacian(sim, dirichlet, laplacian_anchored)
-            if images is not None:
-                laplacian = laplacian + images[0]
-                if not increment:  # in the increment the heads cancel
-                    part = self.stabilisation * images[1]
-                    offset = part if offset is None else offset + part
+            laplacian, laplacian_anchored, heads = LaplacianProjection.matrix_with_images(
+                sim, dirichlet)
+            if heads is not None and not increment:  # in the increment the heads cancel
+                part = self.stabilisation * heads
+                offset = part if offset is None else offset + part
             rest = laplacian * self.stabilisation
             if increment:
                 # epsilon (L - G^T G) P^n: the blend then differs from -D G only in how fast

@@ -10,7 +10,6 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from ...core.errors import CaseError
 from ...core.images import ImagePairs, distance_weights, merged_rows
 from ...core.specialise import specialise
 
@@ -58,11 +57,7 @@ class ImageGradientRows:
         rows = sim.gradient.matrix_rows(hood, sim.fluid, sim.carries)
         images = sim.boundary.images(sim)
         extra = None
-        if images is not None:
-            if getattr(sim.gradient, "correction", "none") != "none":
-                raise CaseError("components.gradient.correction",
-                                "mirror images take eq. 4's plain pair form; a renormalised "
-                                "gradient's pair matrices are not defined across a wall")
+        if images is not None:  # with eq. 4's plain pairs only (scheme/build.py refuses others)
             pairs = images.within(hood.re)
             count, dim = hood.position.shape
             vector = pair_vectors(pairs, hood, weight)

@@ -3,7 +3,6 @@
 
 import numpy as np
 
-from ...core.errors import CaseError
 from ...core.interfaces import Projection
 from ..gradient.momentum_conserving import rows_product
 from .image_terms import ImageGradientRows, image_laplacian, pair_vectors
@@ -44,12 +43,21 @@ class LaplacianProjection(Projection):
         size = sim.pressure_particles.size
         return sp.csr_matrix((data, indices, indptr), shape=(size, size)), anchored
 
-    def matrix(self, sim, dirichlet):
-        matrix, anchored = self.particle_matrix(sim, dirichlet)
+    @classmethod
+    def matrix_with_images(cls, sim, dirichlet):
+        """The Laplacian model's matrix with the boundary's image pairs, its anchored rows and
+        the images' heads on the right-hand side (None without images): the one place the
+        two are put together (the exact projection's Laplacian share takes it too)."""
+        matrix, anchored = cls.particle_matrix(sim, dirichlet)
         images = image_laplacian(sim, dirichlet, anchored)
-        if images is not None:
-            matrix = matrix + images[0]
-            self._offset = (ImageGradientRows.key(sim), images[1])
+        if images is None:
+            return matrix, anchored, None
+        return matrix + images[0], anchored, images[1]
+
+    def matrix(self, sim, dirichlet):
+        matrix, anchored, heads = self.matrix_with_images(sim, dirichlet)
+        if heads is not None:
+            self._offset = (ImageGradientRows.key(sim), heads)
         return matrix, anchored
 
     def rhs_offset(self, sim, dirichlet):
@@ -72,16 +80,12 @@ class LaplacianProjection(Projection):
 
     def correction_gradient(self, sim, pressure):
         """Without images None (the correction applies the gradient model); with them eq. 4's
-        rows with the image pairs, G P + g_h."""
+        rows with the image pairs, G P + g_h (a boundary that needs images is built only with
+        a gradient of that form: scheme/build.py)."""
         if sim.boundary.images(sim) is None:
             return None
-        weight = getattr(sim.gradient, "pair_weight", None)
-        if weight is None or not hasattr(sim.gradient, "matrix_rows"):
-            raise CaseError("components.gradient.type",
-                            f"mirror walls correct through eq. 4's pair form with the "
-                            f"images; {sim.gradient.name!r} has none (a pair weight and "
-                            f"matrix rows)")
-        (start, column, vector), extra = self._rows.build(sim, weight(sim.kernel))
+        (start, column, vector), extra = self._rows.build(sim,
+                                                          sim.gradient.pair_weight(sim.kernel))
         gradient = rows_product(start, column, vector,
                                 np.ascontiguousarray(pressure, dtype=np.float64))
         return gradient + extra.head
