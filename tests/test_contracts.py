@@ -125,16 +125,22 @@ def _block_with_surface():
     return points, kind
 
 
-@pytest.mark.parametrize("name", registered("free_surface"))
-def test_free_surface_finds_the_top_row_and_not_the_inside(name):
+def _block_surface_inputs():
+    """The block's points, its surface test's inputs and the radius they were taken with."""
     kernel = component("kernel", "nonsingular")
     points, kind = _block_with_surface()
     re = 2.1 * SPACING
     neighbors = find_neighbors(points, re)
     n0 = reference_number_density(kernel, 2, SPACING, re)
-    density = number_density(points, neighbors, re, kernel)
-    inputs = SurfaceInputs(points, density, neighbors, kind, re, n0, kernel,
-                           surface_vector_norm(kernel, 2, SPACING, re))
+    inputs = SurfaceInputs(points, number_density(points, neighbors, re, kernel), neighbors,
+                           kind, re, n0, kernel, surface_vector_norm(kernel, 2, SPACING, re))
+    return points, inputs, re
+
+
+@pytest.mark.parametrize("name", registered("free_surface"))
+def test_free_surface_finds_the_top_row_and_not_the_inside(name):
+    points, inputs, re = _block_surface_inputs()
+    kind = inputs.kind
     surface = np.asarray(component("free_surface", name).detect(inputs))
     assert surface.dtype == np.bool_ and surface.shape == (len(points),)
     top = np.isclose(points[:, 1], points[:, 1].max())
@@ -144,6 +150,19 @@ def test_free_surface_finds_the_top_row_and_not_the_inside(name):
     dummy[:] = DUMMY
     inputs.kind = dummy
     assert not np.asarray(component("free_surface", name).detect(inputs)).any()
+
+
+@pytest.mark.parametrize("name", registered("free_surface"))
+def test_a_free_surface_band_share_is_none_or_a_share_of_the_fluid_zero_inside(name):
+    points, inputs, re = _block_surface_inputs()
+    share = component("free_surface", name).band_share(inputs)
+    if share is None:
+        return
+    share = np.asarray(share)
+    assert share.shape == (len(points),) and np.all((share >= 0.0) & (share <= 1.0))
+    assert not share[interior(points, SPACING, re)].any()
+    inputs.kind = np.full(len(points), DUMMY, dtype=np.int8)
+    assert not np.asarray(component("free_surface", name).band_share(inputs)).any()
 
 
 @pytest.mark.parametrize("name", registered("boundary"))

@@ -41,7 +41,6 @@ from particleflow.core.errors import SimulationError
 from particleflow.core.state import FLUID
 from particleflow.io.case_file import build_simulation, case_from_text, load_case
 from particleflow.io.runner import read_probes, run_case
-from particleflow.models import DEFAULTS
 from particleflow.scheme.simulation import single_threaded_blas
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -115,8 +114,7 @@ def dam_break(sets):
 
 
 def frequency(sets):
-    text = tilted_release_text(0.01, 5e-4, 3.0, 6.0, gradient=DEFAULTS["gradient"],
-                               free_surface=DEFAULTS["free_surface"])
+    text = tilted_release_text(0.01, 5e-4, 3.0, 6.0)
     with tempfile.TemporaryDirectory() as folder:
         try:
             run_case(case_from_text(text, sets + QUIET), folder, progress=False, overwrite=True)

@@ -27,11 +27,7 @@ width = {width}
 height = {height}
 fill_depth = {depth}
 roof = true
-[components.gradient]
-type = "{gradient}"
-[components.free_surface]
-type = "{free_surface}"
-[[probes]]
+{models}[[probes]]
 type = "centroid"
 name = "centroid_x"
 axis = 0
@@ -56,15 +52,14 @@ def tilted_release_text(spacing: float, dt: float, tilt_degrees: float, end: flo
                         width: float = 0.8, depth: float = 0.24, height: float = 0.5,
                         gradient: str | None = None, free_surface: str | None = None) -> str:
     """A case file of the release; lengths must be whole numbers of ``spacing``. The gradient
-    and the surface test are the package defaults unless named."""
-    from ..models import DEFAULTS
-
-    gradient = gradient or DEFAULTS["gradient"]
-    free_surface = free_surface or DEFAULTS["free_surface"]
+    and the surface test are the package defaults (their whole preset entries) unless named."""
+    models = "".join(f'[components.{family}]\ntype = "{name}"\n'
+                     for family, name in (("gradient", gradient), ("free_surface", free_surface))
+                     if name)
     tilt = np.radians(tilt_degrees)
     return CASE.format(spacing=spacing, gx=GRAVITY * np.sin(tilt), gy=-GRAVITY * np.cos(tilt),
                        dt=dt, end=end, width=width, height=height, depth=depth, x=0.5 * spacing,
-                       gradient=gradient, free_surface=free_surface)
+                       models=models)
 
 
 def crossing_period(time, signal, settle: float, shortest: float) -> tuple[float, int]:

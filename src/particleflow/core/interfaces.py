@@ -148,6 +148,15 @@ class FreeSurface(Component):
     def detect(self, inputs: SurfaceInputs) -> np.ndarray:
         """Return an (N,) boolean mask."""
 
+    def band_share(self, inputs: SurfaceInputs) -> np.ndarray | None:
+        """None (the default: the flags alone set the PPE's surface rows), or an (N,) array in
+        [0, 1], a function of continuous quantities only: the share of the surface condition
+        a particle's row takes. Where it is > 0 the row stays free and is pulled to P = 0 by
+        a diagonal term that grows from 0 (share 0) to a Dirichlet row's weight (share 1), so
+        no row changes by a whole condition in one step (docs/theory.md, "Single-step
+        strikes"). The pressure stage takes it over the flags for those particles."""
+        return None
+
 
 class SurfacePressure(Component):
     """The pressure the free-surface particles take in the PPE.

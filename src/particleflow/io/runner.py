@@ -91,6 +91,21 @@ class _Signals:
 RESUME_OVERRIDABLE = ("health.", "output.", "time.end")
 
 
+def recorded_case(manifest: dict, added: dict | None = None) -> Case:
+    """The case a run folder's manifest describes, with ``added`` overrides on top: its case
+    text, its overrides, and the component tables it recorded when the run started (a package
+    whose defaults changed since would otherwise rebuild it with other models)."""
+    from .case_file import case_from_text, override_mapping
+
+    pinned = {f"components.{family}": table
+              for family, table in manifest.get("components", {}).items()
+              if family != "motion" and isinstance(table, dict)}
+    return case_from_text(manifest["case_text"],
+                          {**override_mapping(manifest.get("overrides", {})), **pinned,
+                           **(added or {})},
+                          source=manifest.get("case_source", "<manifest>"))
+
+
 def resume_run(folder: str | Path, progress: bool = True, stream=None,
                overrides=()) -> RunResult:
     """Go on with the run in ``folder`` from its newest readable checkpoint to its end time.
@@ -98,14 +113,15 @@ def resume_run(folder: str | Path, progress: bool = True, stream=None,
     ``overrides`` (``path=value`` strings or a mapping) may change the health options, the
     output and the end time (e.g. go on past a CFL stop with ``health.on_cfl=warn``); anything
     else would not be the same run. They are added to the run's own overrides, so a later
-    resume keeps them, and the manifest records what ran."""
+    resume keeps them, and the manifest records what ran. The models are the ones the
+    manifest recorded when the run started, whatever the package's defaults are now."""
     from ..core.errors import CaseError
-    from .case_file import case_from_text, override_mapping
+    from .case_file import override_mapping
 
     folder = Path(folder)
     try:
         manifest = RunFolder(folder).manifest()
-        text, previous = manifest["case_text"], manifest.get("overrides", {})
+        manifest["case_text"]
     except (CaseError, KeyError, TypeError):
         raise CaseError("--resume", f"{folder} holds no readable run (manifest.json)") from None
     added = override_mapping(overrides)
@@ -113,10 +129,8 @@ def resume_run(folder: str | Path, progress: bool = True, stream=None,
         if not path.startswith(RESUME_OVERRIDABLE):
             raise CaseError(path, "a resumed run may only change "
                                   + ", ".join(RESUME_OVERRIDABLE))
-    case = case_from_text(text, {**override_mapping(previous), **added},
-                          source=manifest.get("case_source", "<manifest>"))
-    return run_case(case, folder, progress=progress, stream=stream, resume=True,
-                    resume_overrides=added)
+    return run_case(recorded_case(manifest, added), folder, progress=progress, stream=stream,
+                    resume=True, resume_overrides=added)
 
 
 def _resumed(case, sim, run_folder, resume_overrides) -> dict:

@@ -69,14 +69,16 @@ BUILTINS = (
 #: still water) and the free surface half a spacing beyond its particles; and the tank's walls
 #: as mirror images of the fluid, so the water next to a wall slides along it (with
 #: pressure-carrying wall particles eq. 4's pairs leaned along the wall and held it: the wall
-#: pressure 13-15 % off linear theory at 4 mm, within 5 % with the images).
+#: pressure 13-15 % off linear theory at 4 mm, within 5 % with the images); the surface test's
+#: doubtful band as soft rows, pulled to P = 0 by a share continuous in n*, so that no PPE row
+#: changes by a whole condition in one step (the single-step strikes at the probes gone).
 DEFAULTS = {
     "kernel": "nonsingular",
     "gradient": "quintic-pair",
     "laplacian": "koshizuka",
     "divergence": "mps",
     "source": "divergence",
-    "free_surface": "combined",
+    "free_surface": {"type": "combined", "band": "soft"},
     "surface_pressure": "extrapolated",
     "boundary": "mirror",
     "collision": "koshizuka",

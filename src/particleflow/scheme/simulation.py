@@ -37,6 +37,8 @@ class Simulation:
         #: the solid pairs the plates' faces hide (core/faces.py), None without plates
         self.hidden_neighbors = None
         self.solve_info = None
+        #: the free-surface model's soft band this step (None: the flags alone)
+        self.surface_share = None
         self.ppe_system = None  # the last PPE (matrix, rhs, solution, free rows) solved
         self.timings: dict[str, float] = {}
         self.probe_values: list[float] = []

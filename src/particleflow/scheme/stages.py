@@ -91,6 +91,8 @@ def surface(sim) -> None:
     sim.waterline = (np.zeros(state.count, dtype=np.bool_) if waterline is None
                      else np.asarray(waterline, dtype=np.bool_) & ~dry_walls)
     state.surface = fluid_surface | dry_walls | sim.waterline
+    # a model's soft band: those particles' rows stay free, pulled to P = 0 (pressure stage)
+    sim.surface_share = sim.free_surface.band_share(inputs)
 
 
 def _assemble(sim, dirichlet):
@@ -136,9 +138,9 @@ def _reduce(matrix, rhs, free, transfer, head):
     return reduced, reduced_rhs, free, restore
 
 
-def _surface_condition(sim, dirichlet):
+def _surface_condition(sim, dirichlet, surface):
     """The surface model's map S of the fluid surface rows (None: P = 0 there, Dirichlet)."""
-    fluid_surface = sim.state.surface & (sim.fluid | sim.waterline) & ~dirichlet
+    fluid_surface = surface & (sim.fluid | sim.waterline) & ~dirichlet
     return sim.surface_pressure.extrapolation(sim, fluid_surface, dirichlet), fluid_surface
 
 
@@ -150,6 +152,30 @@ def _transfer(sim, dirichlet, surface_map):
         return None if surface_map is None else (surface_map, np.zeros(surface_map.shape[0]))
     transfer, head = walls
     return (transfer, head) if surface_map is None else ((transfer @ surface_map).tocsr(), head)
+
+
+#: a band row's pull at share 1: its diagonal times this, as good as a Dirichlet row
+BAND_PULL_LIMIT = 1e4
+
+
+def _soft_band(sim):
+    """The surface flags the PPE takes and the soft band (None without one): a free-surface
+    model's :meth:`band_share` > 0 makes a particle's row free whatever its flag."""
+    share = sim.surface_share
+    if share is None:
+        return sim.state.surface, None
+    band = share > 0.0
+    if not band.any():
+        return sim.state.surface, None
+    return sim.state.surface & ~band, band
+
+
+def _band_pull(matrix, share, rows):
+    """The diagonal a soft band adds: the row's own diagonal times share / (1 - share), so
+    P_i is the free row's value scaled by (1 - share) for a row alone; 0 at share 0, a
+    Dirichlet row's weight as share -> 1 (capped at BAND_PULL_LIMIT)."""
+    pull = np.minimum(share / np.maximum(1.0 - share, 1.0 / BAND_PULL_LIMIT), BAND_PULL_LIMIT)
+    return np.where(rows, matrix.diagonal() * pull, 0.0)
 
 
 def pressure(sim) -> None:
@@ -172,18 +198,22 @@ def pressure(sim) -> None:
     start = time.perf_counter()
     sim.gradient.prepare_step(sim)
     rows = sim.pressure_particles
-    dirichlet = state.surface & ~sim.fluid & ~sim.waterline
-    surface_map, fluid_surface = _surface_condition(sim, dirichlet)
+    surface, band = _soft_band(sim)
+    dirichlet = surface & ~sim.fluid & ~sim.waterline
+    surface_map, fluid_surface = _surface_condition(sim, dirichlet, surface)
     if surface_map is None:
-        dirichlet = state.surface.copy()
+        dirichlet = surface.copy()
     matrix, anchored = _assemble(sim, dirichlet)
-    floating = _floating(matrix, anchored | (fluid_surface[rows] & (surface_map is not None)))
+    held = fluid_surface[rows] & (surface_map is not None)
+    if band is not None:
+        held |= band[rows]  # its pull to P = 0 anchors the row
+    floating = _floating(matrix, anchored | held)
     if floating.any():
         # isolated drops that no surface test caught: P = 0, like the surface
         dirichlet[rows[floating]] = True
         matrix, anchored = _assemble(sim, dirichlet)
         if surface_map is not None:
-            surface_map, fluid_surface = _surface_condition(sim, dirichlet)
+            surface_map, fluid_surface = _surface_condition(sim, dirichlet, surface)
     free = ~dirichlet[rows]
     inputs = SourceInputs(
         s.density, s.dt, state.number_density, sim.n0["number_density"],
@@ -191,11 +221,13 @@ def pressure(sim) -> None:
         lambda: number_density_rate(state.position, state.velocity, sim.neighbors,
                                     s.radii["number_density"], sim.kernel),
         lambda: neighbours_of(state.position, sim.neighbors, s.radii["number_density"],
-                              sim.kernel, state.surface & sim.fluid))
+                              sim.kernel, surface & sim.fluid))
     rhs = np.where(free, -np.asarray(sim.source.rhs(inputs))[rows], 0.0)
     offset = sim.projection.rhs_offset(sim, dirichlet)
     if offset is not None:
         rhs += np.where(free, offset, 0.0)
+    if band is not None:
+        matrix.add_diagonal(_band_pull(matrix, sim.surface_share[rows], free & band[rows]))
     if s.compressibility > 0.0:
         shift = s.density * s.compressibility / s.dt**2
         if matrix.gram is None:  # the shift where the entries are, as before the factoring

@@ -26,6 +26,10 @@ class CombinedSurface(FreeSurface):
         "alpha_ratio": Param(0.9, "alpha / |F0| for the doubtful band", low=0.0, low_open=True),
         "hysteresis": Param(0.1, "relative margin by which a surface particle stays surface",
                             low=0.0, high=0.5),
+        "band": Param("flags", "the doubtful band in the PPE: 'flags' (a particle's row is "
+                               "Dirichlet or free as its flag says) or 'soft' (free, pulled "
+                               "to P = 0 by a share that grows from 0 at beta_high to 1 at "
+                               "beta_low)", kind=str, choices=("flags", "soft")),
     }
 
     def setup(self):
@@ -53,3 +57,15 @@ class CombinedSurface(FreeSurface):
         if previous is None:
             return test(0.0) & fluid
         return (test(0.0) | (test(margin) & np.asarray(previous, dtype=np.bool_))) & fluid
+
+    def band_share(self, inputs):
+        """With ``band = "soft"``: (beta_high - n*/n0) / (beta_high - beta_low) over the fluid
+        in [beta_low, beta_high), 0 elsewhere (below beta_low the number-density test makes a
+        particle surface, a Dirichlet row: the share's limit there). Continuous in n*, so a
+        particle entering or leaving the band changes its row gradually."""
+        if self.band != "soft" or self.beta_high <= self.beta_low:
+            return None
+        ratio = inputs.number_density / inputs.n0
+        share = (self.beta_high - ratio) / (self.beta_high - self.beta_low)
+        inside = (inputs.kind == FLUID) & (ratio >= self.beta_low) & (ratio < self.beta_high)
+        return np.where(inside, np.clip(share, 0.0, 1.0), 0.0)
