@@ -28,7 +28,6 @@ def test_crossing_period_of_a_noisy_sine():
     assert period == pytest.approx(2 * np.pi / 5.0, rel=0.01)
 
 
-@pytest.mark.slow
 def test_first_mode_frequency_is_within_2_percent_of_linear_theory(tmp_path):
     width, depth = 0.8, 0.24
     case = case_from_text(tilted_release_text(0.02, 1e-3, 3.0, 4.8, width, depth))

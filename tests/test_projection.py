@@ -169,13 +169,20 @@ def _alternation(projection: str, amplitude: float = 0.04) -> float:
 
 
 def test_violent_sloshing_pressure_does_not_alternate_with_the_exact_projection():
+    # the package defaults (the exact projection, mirror walls, the soft band) alternate by
+    # 0.012-0.024 of the mean over 35-45 mm (docs/validation.md, "The soft band"); the
+    # paper's Laplacian PPE by 42 % in the same case
+    assert _alternation("exact") < 0.1
+    assert _alternation("laplacian") > 0.2
+
+
+@pytest.mark.slow
+def test_violent_sloshing_alternation_stays_low_over_three_amplitudes():
     # the violent stage is chaotic: a change of round-off alone (the correction's gradient
     # from the PPE's own rows, probes within 1e-9 Pa for 0.5 s) moved one realisation at 40 mm
-    # from 0.055 to 0.087 of the mean; over 35 / 40 / 45 mm the mean stayed 0.053 / 0.052.
-    # The paper's Laplacian PPE alternates by 42 % of the mean in the same case.
+    # from 0.055 to 0.087 of the mean with flags; the mean over amplitudes is the firmer bound
     ratios = [_alternation("exact", amplitude) for amplitude in (0.035, 0.04, 0.045)]
     assert np.mean(ratios) < 0.1
-    assert _alternation("laplacian") > 0.2
 
 
 def test_exact_projection_matrix_is_the_normal_matrix_of_the_gradient():

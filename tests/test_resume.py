@@ -19,11 +19,11 @@ from particleflow.io.runner import resume_run, run_case
 
 from cases import EXAMPLES
 
-#: the coarse sloshing case at 20 mm, 2 s (2,000 steps of 1 ms): long enough to be stopped
-#: mid-way, with a checkpoint every 0.2 s
+#: the coarse sloshing case at 20 mm, 1 s (1,000 steps of 1 ms): long enough to be stopped
+#: mid-way, with a checkpoint every 0.1 s
 SETTINGS = ["case.spacing=0.02", "geometry.tank.height=0.5", "geometry.tank.fill_depth=0.24",
-            "time.dt=1e-3", "time.end=2.0", "output.every=0.25", "output.progress_every=0",
-            "output.plots=false", "output.checkpoint_every=0.2"]
+            "time.dt=1e-3", "time.end=1.0", "output.every=0.125", "output.progress_every=0",
+            "output.plots=false", "output.checkpoint_every=0.1"]
 CASE = EXAMPLES / "sloshing_coarse.toml"
 
 
@@ -59,13 +59,13 @@ def test_a_signal_writes_a_checkpoint_and_the_resumed_run_is_identical(tmp_path,
                                                                       sent, code):
     folder = tmp_path / "run"
     process = _start(folder)
-    _wait_for_checkpoint(folder, process, 1000)  # halfway
+    _wait_for_checkpoint(folder, process, 500)  # halfway
     process.send_signal(sent)
     _, err = process.communicate(timeout=120)
     assert process.returncode == code, err
     assert f"stopped by {sent.name}" in err and "Resume with: particleflow run --resume" in err
     stopped = max(int(p.stem.split("_")[1]) for p in checkpoints(folder))
-    assert 1000 <= stopped < 2000
+    assert 500 <= stopped < 1000
     lines = (folder / "probes.csv").read_text().splitlines()
     assert int(lines[-1].split(",")[0]) == stopped  # flushed up to the checkpoint's step
     resume_run(folder, progress=False)
@@ -80,7 +80,7 @@ def test_a_signal_writes_a_checkpoint_and_the_resumed_run_is_identical(tmp_path,
 def test_after_sigkill_every_file_is_whole_and_resume_repeats_the_run(tmp_path, uninterrupted):
     folder = tmp_path / "run"
     process = _start(folder)
-    _wait_for_checkpoint(folder, process, 400)
+    _wait_for_checkpoint(folder, process, 200)
     time.sleep(0.3)  # into the steps after the checkpoint
     process.kill()
     process.communicate(timeout=60)
@@ -97,7 +97,7 @@ def test_after_sigkill_every_file_is_whole_and_resume_repeats_the_run(tmp_path, 
 
 def test_checkpoint_holds_the_state_and_loads_without_pickle(uninterrupted):
     arrays = read_checkpoint(checkpoints(uninterrupted)[-1])
-    assert int(arrays["state.step"]) == 2000 and np.isclose(float(arrays["state.time"]), 2.0)
+    assert int(arrays["state.step"]) == 1000 and np.isclose(float(arrays["state.time"]), 1.0)
     assert arrays["state.position"].dtype == np.float64
     assert "component.linear_solver.indptr" in arrays and "neighbors.indices" in arrays
     assert len(checkpoints(uninterrupted)) == 2  # the newest two are kept
@@ -126,3 +126,28 @@ def test_a_component_swap_resumes_and_every_resume_keeps_what_the_last_one_set(t
     assert [r["overrides"] for r in manifest["resumed"]] == [{"time.end": 0.04}, {}]
     assert manifest["components"]["source"]["type"] == "divergence"
     assert (folder / "probes.csv").read_bytes() == (tmp_path / "whole" / "probes.csv").read_bytes()
+
+
+def test_a_resume_keeps_the_models_the_run_started_with_when_the_defaults_change(tmp_path,
+                                                                                  monkeypatch):
+    # a run folder outlives a package version: resumed after the defaults moved on, it must go
+    # on with the models its manifest recorded, not switch models mid-run from the checkpoint
+    from cases import TINY_DAM_BREAK
+    from particleflow.models import DEFAULTS
+    from particleflow.study.spec import case_with_overrides
+
+    setting = {"time.end": 0.02, "output.plots": False, "output.checkpoint_every": 0.01}
+    run_case(case_with_overrides(TINY_DAM_BREAK, "<tiny>", {**setting, "time.end": 0.04}),
+             tmp_path / "whole", progress=False)
+    folder = tmp_path / "run"
+    run_case(case_with_overrides(TINY_DAM_BREAK, "<tiny>", setting), folder, progress=False)
+    monkeypatch.setitem(DEFAULTS, "projection", "laplacian")
+    resume_run(folder, progress=False, overrides=["time.end=0.04"])
+    manifest = json.loads((folder / "manifest.json").read_text())
+    assert manifest["components"]["projection"]["type"] == "exact"
+    assert (folder / "probes.csv").read_bytes() == (tmp_path / "whole" / "probes.csv").read_bytes()
+    # what the new defaults would have given differs: the pin is what kept the run the same
+    other = tmp_path / "other"
+    run_case(case_with_overrides(TINY_DAM_BREAK, "<tiny>", {**setting, "time.end": 0.04}),
+             other, progress=False)
+    assert (other / "probes.csv").read_bytes() != (tmp_path / "whole" / "probes.csv").read_bytes()

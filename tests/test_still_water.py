@@ -76,6 +76,5 @@ def test_still_water_with_the_surface_at_the_particles_fails_the_calm_bound():
     assert speed > CALM
 
 
-@pytest.mark.slow
 def test_the_papers_models_fail_the_still_water_bound():
     assert _mean_speed_at_the_end(["scheme.preset=paper"]) > BOUND
