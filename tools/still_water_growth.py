@@ -5,7 +5,9 @@
 
 Still water should stay at rest (speeds of mm/s from the start-up) and keep its level (the mean
 of the case's `elevation` gauges, less the fill depth: a scheme that lets the water compress
-shows it here); docs/validation.md records what it does instead.
+shows it here); docs/validation.md records what it does instead. The last column is the most
+fluid particles a free-surface model's soft band held in one step since the last row (0 when
+the band stayed empty, as it should in calm water: the run is then the flags' run).
 """
 
 from __future__ import annotations
@@ -39,7 +41,7 @@ def main(argv=None) -> int:
     gauges = [k for k, probe in enumerate(sim.probes) if getattr(probe, "probe_type", "") == "elevation"]
     depth = case.values["geometry"]["tank"]["fill_depth"]
     lines = [f"{'t (s)':>8}{'mean |u| (m/s)':>16}{'max |u| (m/s)':>15}{'max n/n0':>10}"
-             f"{'level - d (mm)':>16}"]
+             f"{'level - d (mm)':>16}{'soft band, most':>17}"]
     keep = Path(args.keep) if args.keep else None
     table = keep / "still_water.txt" if keep else None
     found = latest_checkpoint(keep) if keep and keep.exists() else None
@@ -54,9 +56,12 @@ def main(argv=None) -> int:
             lines += [line for line in rows if float(line.split()[0]) <= sim.state.time + 1e-9]
     print("\n".join(lines), flush=True)
     next_report = (np.floor(sim.state.time / args.every + 1e-9) + 1.0) * args.every
+    band_most = 0
     with single_threaded_blas():
         while not sim.finished:
             sim.step()
+            if sim.surface_share is not None:
+                band_most = max(band_most, int(np.count_nonzero(sim.surface_share[fluid] > 0.0)))
             if sim.state.time >= next_report - 1e-9:
                 next_report += args.every
                 speed = np.linalg.norm(sim.state.velocity[fluid], axis=1)
@@ -64,7 +69,8 @@ def main(argv=None) -> int:
                 level = (np.mean([sim.probe_values[k] for k in gauges]) - depth) * 1e3 \
                     if gauges and depth else float("nan")
                 lines.append(f"{sim.state.time:8.3f}{speed.mean():16.4f}{speed.max():15.3f}"
-                             f"{density.max():10.3f}{level:16.2f}")
+                             f"{density.max():10.3f}{level:16.2f}{band_most:17d}")
+                band_most = 0
                 print(lines[-1], flush=True)
                 if keep is not None:
                     write_checkpoint(keep, sim)
