@@ -114,3 +114,45 @@ def test_with_the_soft_band_the_splashs_pressure_peaks_do_not_follow_one_over_dt
     soft = _peak_pressure("soft", 5e-4) / _peak_pressure("soft", 1e-3)
     assert flags > 1.5
     assert soft < 1.3
+
+
+def _still_step(share_of=None):
+    """The 20 mm still tank after 5 steps, one more step with ``share_of(sim)`` as the
+    free-surface model's band share (None: the model's own), and the particles it names."""
+    sim = build_simulation(load_case(EXAMPLES / "sloshing_coarse.toml", STILL_20MM + [
+        "time.end=1.0", "components.free_surface.band=soft"]))
+    with single_threaded_blas():
+        for _ in range(5):
+            sim.step()
+        if share_of is not None:
+            share = share_of(sim)
+            sim.free_surface.band_share = lambda inputs: share
+        sim.step()
+    return sim
+
+
+def _mid_depth(sim):
+    """Three fluid particles at mid-depth in the middle of the tank."""
+    position = sim.state.position
+    fluid = np.flatnonzero(sim.fluid)
+    distance = np.hypot(position[fluid, 0] - 0.4, position[fluid, 1] - 0.12)
+    return fluid[np.argsort(distance)[:3]]
+
+
+def test_the_pressure_stage_pulls_a_band_row_to_zero_and_a_zero_share_changes_nothing():
+    # the stage's wiring, not the model: rows given a share near 1 stay free rows of the PPE
+    # (their flags untouched) and come out near P = 0; an all-zero share is the flags' PPE
+    plain = _still_step()
+    chosen = _mid_depth(plain)
+
+    def near_one(sim):
+        share = np.zeros(sim.state.count)
+        share[chosen] = 1.0 - 1e-9
+        return share
+
+    pulled = _still_step(near_one)
+    zero = _still_step(lambda sim: np.zeros(sim.state.count))
+    assert np.all(plain.state.pressure[chosen] > 1000.0)  # rho g (d - z) at 0.12 m: 1177 Pa
+    assert not pulled.state.surface[chosen].any()
+    assert np.all(np.abs(pulled.state.pressure[chosen]) < 1e-3 * plain.state.pressure[chosen])
+    assert np.array_equal(zero.state.pressure, plain.state.pressure)

@@ -121,8 +121,9 @@ def resume_run(folder: str | Path, progress: bool = True, stream=None,
     folder = Path(folder)
     try:
         manifest = RunFolder(folder).manifest()
-        manifest["case_text"]
-    except (CaseError, KeyError, TypeError):
+        if not isinstance(manifest.get("case_text"), str):
+            raise KeyError("case_text")
+    except (CaseError, KeyError, TypeError, AttributeError):
         raise CaseError("--resume", f"{folder} holds no readable run (manifest.json)") from None
     added = override_mapping(overrides)
     for path in added:
