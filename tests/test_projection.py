@@ -202,6 +202,11 @@ def test_exact_projection_matrix_is_the_normal_matrix_of_the_gradient():
     expected = (g_free.T @ g_free).toarray()
     assert np.allclose(matrix[free][:, free].toarray(), expected, rtol=0, atol=1e-10 * expected.max())
     assert sp.isspmatrix_csr(matrix)
+    # the Gram rows' loop sums U^T U's diagonal as a bincount over U's entries would, to the bit
+    factored = stages._assemble(sim, sim.state.surface)[0]
+    summed = np.bincount(factored.gram.indices, weights=factored.gram.data**2,
+                         minlength=factored.shape[0])
+    assert np.array_equal(factored.gram_diagonal(), summed)
 
 
 def test_the_exact_projection_corrects_with_the_rows_of_its_own_step_only():

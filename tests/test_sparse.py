@@ -4,6 +4,7 @@ it stands for: products, diagonal, the reduction T^T M T and the unanchored rows
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import scipy.sparse as sp
 from hypothesis import given, settings, strategies as st
 
@@ -31,6 +32,7 @@ def test_a_factored_matrix_is_the_matrix_it_stands_for(seed, density):
     x = rng.normal(size=factored.shape[0])
     scale = np.abs(expected).max() * np.abs(x).sum() + 1e-300
     assert np.allclose(factored @ x, expected @ x, rtol=0, atol=1e-13 * scale)
+    assert np.allclose(factored.product(x), expected @ x, rtol=0, atol=1e-13 * scale)
     assert np.allclose(factored.diagonal(), np.diag(expected), rtol=0, atol=1e-13 * scale)
     formed = assembled(factored)
     assert sp.isspmatrix_csr(formed) and formed.has_sorted_indices
@@ -47,12 +49,31 @@ def test_a_factored_matrix_is_the_matrix_it_stands_for(seed, density):
         want = expected_reduced + np.diag(shift)
         tolerance = 1e-12 * np.abs(want).max() * np.abs(x).sum()
         assert np.allclose(reduced @ x, want @ x, rtol=0, atol=tolerance)
+        assert np.allclose(reduced.product(x), want @ x, rtol=0, atol=tolerance)
         assert np.allclose(reduced.tocsr().toarray(), want, rtol=0, atol=tolerance)
         assert np.allclose(reduced.diagonal(), np.diag(want), rtol=0, atol=tolerance)
         y = np.empty(30)
         total = factored_product(*reduced.arrays(), x, y)
         assert np.allclose(y, want @ x, rtol=0, atol=tolerance)
         assert np.isclose(total, x @ y, rtol=1e-12)
+
+
+@settings(max_examples=20, deadline=None)
+@given(seed=st.integers(0, 10_000), density=st.floats(0.02, 0.4))
+def test_a_given_gram_diagonal_is_what_the_matrix_and_its_reduction_read(seed, density):
+    factored, rng = _factored(seed, density)
+    summed = factored.gram_diagonal()  # summed from U once, then kept
+    assert np.array_equal(summed, np.diag((factored.gram.T @ factored.gram).toarray()))
+    assert factored.gram_diagonal() is summed
+    given_diagonal = rng.random(factored.shape[0])  # not U's: shows it is the one read
+    marked = FactoredMatrix(factored.gram, factored.rest, factored.diagonal_part,
+                            gram_diagonal=given_diagonal)
+    assert np.array_equal(marked.diagonal(),
+                          factored.rest.diagonal() + factored.diagonal_part + given_diagonal)
+    transfer = sp.identity(factored.shape[0], format="csr")
+    assert marked.reduced(transfer).gram_diagonal() is marked.gram_diagonal()
+    with pytest.raises(ValueError, match="diagonal has shape"):
+        FactoredMatrix(factored.gram, factored.rest, gram_diagonal=given_diagonal[1:])
 
 
 @settings(max_examples=30, deadline=None)

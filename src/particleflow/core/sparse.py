@@ -120,7 +120,7 @@ class FactoredMatrix:
     built from M, whose Gram part couples every pair within twice the gradient's reach."""
 
     def __init__(self, gram, rest, diagonal_part=None, transfer=None, outer_diagonal=None,
-                 surrogate_scale=None):
+                 surrogate_scale=None, gram_diagonal=None):
         self.surrogate_scale = None if surrogate_scale is None else float(surrogate_scale)
         self.rest = sp.csr_matrix(rest)
         n = self.rest.shape[0]
@@ -129,6 +129,15 @@ class FactoredMatrix:
             if gram.shape[1] != n:
                 raise ValueError(f"U has {gram.shape[1]} columns, V {n}")
         self.gram = gram
+        # U^T U's diagonal, the squared column sums of U: given by the loop that built U (which
+        # sums them in U's entry order, as a bincount over U would), or summed once when asked
+        if gram is None or gram_diagonal is None:
+            self._gram_diagonal = None
+        else:
+            self._gram_diagonal = np.asarray(gram_diagonal, dtype=np.float64)
+            if self._gram_diagonal.shape != (n,):
+                raise ValueError(f"U^T U's diagonal has shape {self._gram_diagonal.shape}, "
+                                 f"not ({n},)")
         self.diagonal_part = (np.zeros(n) if diagonal_part is None
                               else np.asarray(diagonal_part, dtype=np.float64).copy())
         if transfer is not None:
@@ -165,8 +174,17 @@ class FactoredMatrix:
             return self.tocsr().diagonal()
         d = self.rest.diagonal() + self.diagonal_part
         if self.gram is not None:
-            d += np.bincount(self.gram.indices, weights=self.gram.data**2, minlength=d.size)
+            d += self.gram_diagonal()
         return d
+
+    def gram_diagonal(self) -> np.ndarray:
+        """U^T U's diagonal (zeros without U); kept, since U never changes."""
+        if self.gram is None:
+            return np.zeros(self.rest.shape[0])
+        if self._gram_diagonal is None:
+            self._gram_diagonal = np.bincount(self.gram.indices, weights=self.gram.data**2,
+                                              minlength=self.rest.shape[0])
+        return self._gram_diagonal
 
     def add_diagonal(self, values) -> None:
         if self.transfer is None:
@@ -204,6 +222,13 @@ class FactoredMatrix:
         return FactoredMatrix(None, self.rest * self.surrogate_scale, self.diagonal_part,
                               self.transfer, self.outer_diagonal).tocsr()
 
+    def product(self, x) -> np.ndarray:
+        """M x by the compiled loop the CG applies M with (``@``'s sums to round-off, without
+        scipy's temporaries and calls: one pass where ``@`` makes five)."""
+        y = np.empty(self.shape[0])
+        factored_product(*self.arrays(), np.ascontiguousarray(x, dtype=np.float64), y)
+        return y
+
     def arrays(self):
         """(composed, T's, U's and V's indptr, indices, data, d, e) for the compiled loops,
         every index array of one unsigned type (one compiled signature)."""
@@ -233,7 +258,8 @@ class FactoredMatrix:
             return FactoredMatrix(None, self.tocsr()).reduced(transfer)
         if self.gram is not None:
             return FactoredMatrix(self.gram, self.rest, self.diagonal_part, transfer,
-                                  surrogate_scale=self.surrogate_scale)
+                                  surrogate_scale=self.surrogate_scale,
+                                  gram_diagonal=self._gram_diagonal)
         rest = self.rest
         if np.any(self.diagonal_part):
             rest = (rest + sp.diags(self.diagonal_part)).tocsr()

@@ -28,6 +28,7 @@ from ..core.errors import SimulationError
 from ..core.interfaces import CollisionInputs, SourceInputs, SurfaceInputs, WallInputs
 from ..core.sparse import FactoredMatrix
 from ..core.loops import neighbours_of, number_density, number_density_rate
+from .updates import correction_update, explicit_update
 
 
 def move_walls(sim) -> None:
@@ -46,8 +47,8 @@ def explicit(sim) -> None:
         sim.find_neighbors()
     viscous = sim.laplacian.apply(sim.neighbourhood("laplacian"), state.velocity, fluid,
                                   sim.all_particles)
-    state.velocity[fluid] += s.dt * (s.viscosity * viscous[fluid] + s.gravity)
-    state.position[fluid] += s.dt * state.velocity[fluid]
+    explicit_update(state.position, state.velocity, viscous, fluid, s.dt, s.viscosity,
+                    s.gravity)
 
 
 def neighbors(sim) -> None:
@@ -130,7 +131,9 @@ def _reduce(matrix, rhs, free, transfer, head):
     diagonal = matrix.diagonal() if reduced.transfer is not None else reduced.diagonal()
     scale = float(diagonal[free].mean()) if free.any() else 1.0
     reduced.add_diagonal(np.where(unknown, 0.0, scale))
-    reduced_rhs = np.where(free, transfer.T @ (rhs - matrix @ head), 0.0)
+    # a zero head (no wall model's extrapolation, only the surface's) would cost a product
+    offset = rhs - matrix.product(head) if head.any() else rhs
+    reduced_rhs = np.where(free, transfer.T @ offset, 0.0)
 
     def restore(solution):
         return transfer @ solution + head
@@ -264,10 +267,7 @@ def correction(sim) -> None:
     if gradient is None:
         gradient = sim.gradient.apply(sim.neighbourhood("gradient"), state.pressure, fluid,
                                       sim.carries)
-    change = -s.dt / s.density * gradient[fluid]
-    state.velocity[fluid] += change
-    state.position[fluid] += s.dt * change
-    if not (np.isfinite(state.position[fluid]).all() and np.isfinite(state.velocity[fluid]).all()):
+    if not correction_update(state.position, state.velocity, gradient, fluid, s.dt, s.density):
         bad = np.flatnonzero(~np.isfinite(state.position).all(axis=1))
         raise SimulationError(f"non-finite positions or velocities at step {state.step + 1} "
                               f"(t = {state.time + s.dt:.6g} s), particles {bad[:10].tolist()}")

@@ -55,6 +55,12 @@ def _checked_matrix(arrays: dict) -> dict:
             "age": integer("age"), "fresh_iterations": integer("fresh_iterations")}
 
 
+def _relative_residual(matrix, rhs, x) -> float:
+    """||b - M x|| / ||b||, M applied by the compiled product the CG uses."""
+    norm_b = np.linalg.norm(rhs) or 1.0
+    return float(np.linalg.norm(rhs - FactoredMatrix.of(matrix).product(x)) / norm_b)
+
+
 class AmgCG(LinearSolver):
     """Conjugate gradients with one smoothed-aggregation V-cycle as the preconditioner,
     warm-started from the last pressure.
@@ -183,8 +189,7 @@ class AmgCG(LinearSolver):
             self._build(self._source(matrix))
         setup = time.perf_counter() - start
         x, iterations = self._cg(matrix, rhs, x0)
-        norm_b = np.linalg.norm(rhs) or 1.0
-        residual = float(np.linalg.norm(rhs - matrix @ x) / norm_b)
+        residual = _relative_residual(matrix, rhs, x)
         if self.hierarchy_from == "filtered" and not residual <= 10.0 * self.tolerance:
             # lumping negative couplings into the diagonal can cost the filtered matrix its
             # definiteness, and the V-cycle its use as a CG preconditioner: this solve and the
@@ -194,7 +199,7 @@ class AmgCG(LinearSolver):
             rebuilt = True
             x, fresh = self._cg(matrix, rhs, x0)
             iterations += fresh
-            residual = float(np.linalg.norm(rhs - matrix @ x) / norm_b)
+            residual = _relative_residual(matrix, rhs, x)
         else:
             fresh = iterations
         solve = time.perf_counter() - start - setup

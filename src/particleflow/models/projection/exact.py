@@ -37,13 +37,15 @@ def gram_rows_loop(start, column, vector, row_of, dirichlet, boundary, weight):
     """U = weight G_f as CSR arrays (int32), one row per fluid particle and direction, its
     columns the PPE rows (``row_of``) of the free carriers (a Dirichlet column is P = 0: left
     out), so U^T U = weight^2 G_f^T G_f. Also the squared column norms of G_f (the diagonal of
-    G_f^T G_f) and ``anchored[r]``: row r is Dirichlet or shares a gradient row with a
+    G_f^T G_f), those of U (U^T U's diagonal, summed in U's entry order as a bincount over U
+    sums them) and ``anchored[r]``: row r is Dirichlet or shares a gradient row with a
     Dirichlet particle (couples to it through G^T G). ``dirichlet`` by particle, ``boundary``
     by row."""
     n = start.size - 1
     nrows = boundary.size
     dim = vector.shape[1]
     column_square = np.zeros(nrows)
+    gram_square = np.zeros(nrows)
     anchored = np.zeros(nrows, dtype=np.bool_)
     row_count, size = 0, 0
     for i in range(n):
@@ -74,13 +76,14 @@ def gram_rows_loop(start, column, vector, row_of, dirichlet, boundary, weight):
                         indices[fill] = r
                         data[fill] = weight * vector[e, d]
                         column_square[r] += vector[e, d] * vector[e, d]
+                        gram_square[r] += data[fill] * data[fill]
                         fill += 1
                 row += 1
                 indptr[row] = fill
     for r in range(nrows):
         if boundary[r]:
             anchored[r] = True
-    return indptr, indices, data, column_square, anchored
+    return indptr, indices, data, column_square, gram_square, anchored
 
 
 class ExactProjection(Projection):
@@ -144,7 +147,7 @@ class ExactProjection(Projection):
         (start, column, vector), extra = self._gradient_rows(sim)
         rows = sim.pressure_particles
         boundary = dirichlet[rows]
-        indptr, indices, data, column_square, anchored = gram_rows_loop(
+        indptr, indices, data, column_square, gram_square, anchored = gram_rows_loop(
             start, column, vector, sim.pressure_row, dirichlet, boundary,
             np.sqrt(1.0 - self.stabilisation))
         size = rows.size
@@ -178,12 +181,13 @@ class ExactProjection(Projection):
         else:
             rest = sp.csr_matrix((size, size))
         if self.stabilisation >= 1.0:
-            gram = None
+            gram = gram_square = None
         # the Laplacian PPE alone, V / epsilon, is where a preconditioner is built cheaply
         surrogate_scale = (1.0 / self.stabilisation
                            if 0.0 < self.stabilisation < 1.0 else None)
         self._offset = (self._key(sim), offset)
-        return FactoredMatrix(gram, rest, diagonal, surrogate_scale=surrogate_scale), anchored
+        return FactoredMatrix(gram, rest, diagonal, surrogate_scale=surrogate_scale,
+                              gram_diagonal=gram_square), anchored
 
     def _mirrored_share(self) -> float:
         """How much of the images' reflected velocity the divergence takes: all of it but the
