@@ -1,8 +1,9 @@
 """The explicit and correction stages' updates of the fluid's velocity and position, compiled.
 
 Written with numpy over the fluid rows, each update made several masked copies of the
-(N, dim) arrays (4-5 ms a step at 4 mm, docs/performance.md). These loops do the same
-arithmetic in the same order, so their results are numpy's to the bit.
+(N, dim) arrays (3.7-4.5 ms a step at 4 mm, measured: docs/performance.md). These loops do
+numpy's arithmetic in numpy's order, so their results are numpy's to the bit
+(tests/test_updates.py).
 """
 
 from __future__ import annotations
