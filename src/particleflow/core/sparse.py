@@ -13,6 +13,8 @@ import numba as nb
 import numpy as np
 import scipy.sparse as sp
 
+from .forming import product_sum
+
 
 @nb.njit(cache=True)
 def _inner_product(g_indptr, g_indices, g_data, r_indptr, r_indices, r_data, d, x, y):
@@ -199,15 +201,17 @@ class FactoredMatrix:
             matrix = self.rest.copy()
             if np.any(self.diagonal_part):
                 matrix = (matrix + sp.diags(self.diagonal_part)).tocsr()
+            # the Gram part by the compiled products (core/forming.py), scipy's bits
             if self.transfer is not None:
                 matrix = (self.transfer.T.tocsr() @ (matrix @ self.transfer)).tocsr()
                 if self.gram is not None:
-                    reduced_gram = (self.gram @ self.transfer).tocsr()
-                    matrix = (matrix + reduced_gram.T.tocsr() @ reduced_gram).tocsr()
-                if np.any(self.outer_diagonal):
+                    reduced_gram = product_sum(self.gram, self.transfer)
+                    matrix = product_sum(reduced_gram.T.tocsr(), reduced_gram, beside=matrix,
+                                         outer=self.outer_diagonal)
+                elif np.any(self.outer_diagonal):
                     matrix = (matrix + sp.diags(self.outer_diagonal)).tocsr()
             elif self.gram is not None:
-                matrix = (matrix + (self.gram.T.tocsr() @ self.gram)).tocsr()
+                matrix = product_sum(self.gram.T.tocsr(), self.gram, beside=matrix)
             matrix.sort_indices()
             self._assembled = matrix
         return self._assembled
@@ -273,19 +277,39 @@ def assembled(matrix) -> sp.csr_matrix:
     return matrix.tocsr() if isinstance(matrix, FactoredMatrix) else sp.csr_matrix(matrix)
 
 
-@nb.njit(cache=True)
-def _filter_rows(indptr, indices, data, threshold):
+@nb.njit(cache=True, parallel=True)
+def _filter_counts(indptr, indices, data, threshold):
+    """Each row's diagonal and how many entries it keeps (its diagonal always: the dropped
+    couplings land on it)."""
     n = indptr.size - 1
     diagonal = np.zeros(n)
-    for r in range(n):
+    for r in nb.prange(n):
         for k in range(indptr[r], indptr[r + 1]):
             if indices[k] == r:
                 diagonal[r] = data[k]
-    out_indptr = np.zeros(n + 1, dtype=np.int64)
-    out_indices = np.empty(indices.size, dtype=np.int64)
-    out_data = np.empty(indices.size)
-    fill = 0
-    for r in range(n):
+    counts = np.zeros(n, dtype=np.int64)
+    for r in nb.prange(n):
+        kept = 0
+        own = False
+        for k in range(indptr[r], indptr[r + 1]):
+            c = indices[k]
+            if c == r:
+                own = True
+            elif abs(data[k]) < threshold * np.sqrt(abs(diagonal[r] * diagonal[c])):
+                continue
+            kept += 1
+        counts[r] = kept + (0 if own else 1)
+    return diagonal, counts
+
+
+@nb.njit(cache=True, parallel=True)
+def _filter_fill(indptr, indices, data, threshold, diagonal, out_indptr, out_indices,
+                 out_data):
+    """The kept entries in their (sorted) order, a missing diagonal in its place; the
+    diagonal plus what its row dropped, summed in the row's order."""
+    n = indptr.size - 1
+    for r in nb.prange(n):
+        fill = out_indptr[r]
         dropped = 0.0
         own = -1
         for k in range(indptr[r], indptr[r + 1]):
@@ -293,19 +317,21 @@ def _filter_rows(indptr, indices, data, threshold):
             if c != r and abs(data[k]) < threshold * np.sqrt(abs(diagonal[r] * diagonal[c])):
                 dropped += data[k]
                 continue
+            if own < 0 and c > r:  # no stored diagonal: its place in the sorted row
+                out_indices[fill] = r
+                out_data[fill] = 0.0
+                own = fill
+                fill += 1
             if c == r:
                 own = fill
             out_indices[fill] = c
             out_data[fill] = data[k]
             fill += 1
-        if own < 0:  # no stored diagonal: the dropped couplings still land on it
+        if own < 0:
             out_indices[fill] = r
             out_data[fill] = 0.0
             own = fill
-            fill += 1
         out_data[own] += dropped
-        out_indptr[r + 1] = fill
-    return out_indptr, out_indices[:fill], out_data[:fill]
 
 
 def filtered(matrix: sp.csr_matrix, threshold: float) -> sp.csr_matrix:
@@ -315,10 +341,17 @@ def filtered(matrix: sp.csr_matrix, threshold: float) -> sp.csr_matrix:
     it does to smooth fields."""
     matrix = sp.csr_matrix(matrix)
     matrix.sort_indices()
-    indptr, indices, data = _filter_rows(matrix.indptr.astype(np.int64),
-                                         matrix.indices.astype(np.int64),
-                                         matrix.data.astype(np.float64), float(threshold))
-    out = sp.csr_matrix((data, indices.astype(np.int32), indptr.astype(np.int32)),
-                        shape=matrix.shape)
-    out.sort_indices()
+    unsigned = np.uint32 if matrix.indices.dtype.itemsize == 4 else np.uint64
+    indptr, indices = _unsigned(matrix.indptr, unsigned), _unsigned(matrix.indices, unsigned)
+    data = matrix.data.astype(np.float64, copy=False)
+    diagonal, counts = _filter_counts(indptr, indices, data, float(threshold))
+    signed = np.int32 if unsigned is np.uint32 else np.int64
+    out_indptr = np.zeros(matrix.shape[0] + 1, dtype=signed)
+    np.cumsum(counts, out=out_indptr[1:])
+    out_indices = np.empty(out_indptr[-1], dtype=signed)
+    out_data = np.empty(out_indptr[-1])
+    _filter_fill(indptr, indices, data, float(threshold), diagonal, out_indptr.view(unsigned),
+                 out_indices.view(unsigned), out_data)
+    out = sp.csr_matrix((out_data, out_indices, out_indptr), shape=matrix.shape)
+    out.has_sorted_indices = True
     return out
