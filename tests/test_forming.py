@@ -148,3 +148,17 @@ def test_the_filter_keeps_strong_entries_and_lumps_the_rest_to_the_bit(seed, n, 
     matrix.data = rng.normal(size=matrix.nnz) * np.where(
         np.repeat(np.arange(n), np.diff(matrix.indptr)) == matrix.indices, 3.0, 1.0)
     assert same_bits(filtered(matrix, threshold), serial_filtered(matrix, threshold))
+
+
+def test_an_unordered_product_holds_the_ordered_ones_entries():
+    rng = np.random.default_rng(5)
+    a = random_csr(rng, 40, 30, 0.2, integers=False, unsorted=True)
+    b = random_csr(rng, 30, 400, 0.05, integers=False, unsorted=True)
+    unordered = product_sum(a, b, ordered=False)
+    assert not unordered.has_sorted_indices
+    put_in_order = unordered.copy()
+    put_in_order.sort_indices()
+    assert same_bits(put_in_order, product_sum(a, b))
+    # and the Gram product from it is the same to the bit
+    assert same_bits(product_sum(unordered.T.tocsr(), unordered),
+                     product_sum(put_in_order.T.tocsr(), put_in_order))

@@ -4,10 +4,10 @@ An AMG rebuild forms M = T^T (U^T U + V + diag d) T + diag e from its factors
 (:class:`~particleflow.core.sparse.FactoredMatrix`). scipy forms the Gram part, (U T)^T (U T),
 by Gustavson's row-by-row product, single-threaded, with a linked list per row and a pass
 that counts first; then adds, sorts and copies the 800,000 entries of the 4 mm case three
-more times: about 100 ms of a rebuild's 190 (docs/performance.md, "Forming the matrix in
-compiled loops"). Here one compiled function computes a product's rows in parallel, adds the
-matrix beside it and the outer diagonal, and writes each row sorted, in one pass after a
-count.
+more times: about 100 ms of a rebuild's 190 at the start of the 4 mm case (docs/performance.md,
+"Forming the matrix in compiled loops, and when to rebuild the hierarchy"). Here one compiled
+function computes a product's rows in parallel, adds the matrix beside it and the outer
+diagonal, and writes each row sorted, in one pass after a count.
 
 The result is scipy's to the bit, so that a run's physics is unchanged: each entry is summed
 in scipy's order (row p of A B accumulates ``a_pk b_kq`` over A's row p in its stored order,
@@ -61,9 +61,9 @@ def _row_counts(a_indptr, a_indices, b_indptr, b_indices, x_indptr, x_indices, d
 
 @nb.njit(cache=True, parallel=True)
 def _fill_rows(a_indptr, a_indices, a_data, b_indptr, b_indices, b_data, x_indptr, x_indices,
-               x_data, outer, n_col, indptr, out_indices, out_data, chunks):
-    """Rows of (X + A B) + diag(outer), sorted, each written from ``indptr[p]``; returns how
-    many each kept (zero sums dropped)."""
+               x_data, outer, n_col, indptr, out_indices, out_data, chunks, ordered):
+    """Rows of (X + A B) + diag(outer), sorted where ``ordered``, each written from
+    ``indptr[p]``; returns how many each kept (zero sums dropped)."""
     n = a_indptr.size - 1
     kept = np.zeros(n, dtype=np.int64)
     size = (n + chunks - 1) // max(chunks, 1)
@@ -99,7 +99,9 @@ def _fill_rows(a_indptr, a_indices, a_data, b_indptr, b_indices, b_data, x_indpt
                 columns[m] = p
                 m += 1
                 low, high = min(low, p), max(high, p)
-            if high - low < _SCAN_SPAN * m:
+            if not ordered:
+                pass
+            elif high - low < _SCAN_SPAN * m:
                 # the columns in order by a scan of the marks: a row of a spatially ordered
                 # lattice spans a few hundred columns, cheaper to scan than to sort
                 m = 0
@@ -107,8 +109,8 @@ def _fill_rows(a_indptr, a_indices, a_data, b_indptr, b_indices, b_data, x_indpt
                     if mark[q] == p:
                         columns[m] = q
                         m += 1
-            else:
-                columns[:m] = np.sort(columns[:m])
+            else:  # once the particles have mixed, their rows span the whole range
+                columns[:m].sort()
             w = indptr[p]
             for j in range(m):
                 q = columns[j]
@@ -135,10 +137,12 @@ def _index(array, unsigned):
 
 
 def product_sum(a: sp.csr_matrix, b: sp.csr_matrix, beside: sp.csr_matrix | None = None,
-                outer: np.ndarray | None = None) -> sp.csr_matrix:
+                outer: np.ndarray | None = None, ordered: bool = True) -> sp.csr_matrix:
     """(X + A B) + diag(outer), sorted CSR, equal to the bit to scipy's
     ``((X + A @ B) + sp.diags(outer)).tocsr()`` followed by ``sort_indices()`` (without
-    ``beside`` or ``outer``, to ``(A @ B)`` sorted)."""
+    ``beside`` or ``outer``, to ``(A @ B)`` sorted). ``ordered = False`` leaves each row's
+    entries in the order first met: the same entries and values, for a factor whose row order
+    nothing reads (a Gram product's values do not depend on it)."""
     n, n_col = a.shape[0], b.shape[1]
     if a.shape[1] != b.shape[0]:
         raise ValueError(f"A is {a.shape}, B {b.shape}")
@@ -162,7 +166,7 @@ def product_sum(a: sp.csr_matrix, b: sp.csr_matrix, beside: sp.csr_matrix | None
     indices = np.empty(indptr[-1], dtype=np.int64)
     data = np.empty(indptr[-1])
     kept = _fill_rows(ap, ai, ad, bp, bi, bd, xp, xi, xd, outer, n_col, indptr, indices, data,
-                      chunks)
+                      chunks, bool(ordered))
     if not np.array_equal(kept, counts):  # exact zeros: close the gaps they left
         starts = np.repeat(indptr[:-1], kept)
         within = np.arange(starts.size) - np.repeat(np.cumsum(kept) - kept, kept)
@@ -172,5 +176,5 @@ def product_sum(a: sp.csr_matrix, b: sp.csr_matrix, beside: sp.csr_matrix | None
     index_type = np.int32 if max(indptr[-1], n_col) < 2**31 else np.int64
     result = sp.csr_matrix((data, indices.astype(index_type), indptr.astype(index_type)),
                            shape=(n, n_col))
-    result.has_sorted_indices = True
+    result.has_sorted_indices = bool(ordered)
     return result

@@ -205,7 +205,7 @@ class FactoredMatrix:
             if self.transfer is not None:
                 matrix = (self.transfer.T.tocsr() @ (matrix @ self.transfer)).tocsr()
                 if self.gram is not None:
-                    reduced_gram = product_sum(self.gram, self.transfer)
+                    reduced_gram = product_sum(self.gram, self.transfer, ordered=False)
                     matrix = product_sum(reduced_gram.T.tocsr(), reduced_gram, beside=matrix,
                                          outer=self.outer_diagonal)
                 elif np.any(self.outer_diagonal):

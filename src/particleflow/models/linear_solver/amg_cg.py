@@ -51,8 +51,11 @@ def _checked_matrix(arrays: dict) -> dict:
             or (indices.size and (int(indices.min()) < 0 or int(indices.max()) >= n))
             or not np.all(np.isfinite(data))):
         raise ValueError("the linear solver's matrix is not a CSR matrix of this size")
+    age, fresh = integer("age"), integer("fresh_iterations")
+    # checkpoints written before the cost rule kept no sum: the fresh count times the age
+    cycle = integer("cycle_iterations") if "cycle_iterations" in arrays else fresh * age
     return {"indptr": indptr, "indices": indices, "data": data, "shape": (n, n),
-            "age": integer("age"), "fresh_iterations": integer("fresh_iterations")}
+            "age": age, "fresh_iterations": fresh, "cycle_iterations": cycle}
 
 
 def _relative_residual(matrix, rhs, x) -> float:
@@ -68,8 +71,13 @@ class AmgCG(LinearSolver):
     The PPE keeps its size and order from step to step (Dirichlet rows stay in place), so a
     hierarchy built at one step still preconditions the next ones well: with ``reuse_steps`` = K
     it is rebuilt every K steps, and sooner when the iteration count grows past
-    ``regrow_ratio`` times the count right after the last rebuild. Any SPD preconditioner leaves
-    the solution (to ``tolerance``) unchanged; only the iteration count moves. A
+    ``regrow_ratio`` times the count right after the last rebuild (``rebuild_rule = "regrow"``),
+    or, with ``rebuild_rule = "cost"``, once a solve costs more than the hierarchy's average cost
+    per solve so far, its build counted as ``rebuild_cost`` CG iterations (the rule of
+    :meth:`_rebuild_pays`; measured in docs/performance.md, "Forming the matrix in compiled
+    loops, and when to rebuild the hierarchy": -3 % at 8 mm, nothing at 4 mm, so not the
+    default). Any SPD preconditioner leaves the solution (to ``tolerance``) unchanged; only
+    the iteration count moves. A
     :class:`~particleflow.core.sparse.FactoredMatrix` is applied from its factors and formed
     only when the hierarchy is rebuilt.
 
@@ -106,8 +114,15 @@ class AmgCG(LinearSolver):
         "tolerance": Param(1e-6, "relative residual ||b - Ax|| / ||b||", low=0.0, low_open=True),
         "max_iterations": Param(500, "CG iteration limit", kind=int, low=1),
         "reuse_steps": Param(30, "rebuild the hierarchy every this many solves", kind=int, low=1),
-        "regrow_ratio": Param(1.5, "rebuild early when iterations exceed this times the fresh "
-                                   "count", low=1.0),
+        "regrow_ratio": Param(1.5, "with rebuild_rule = regrow: rebuild early when iterations "
+                                   "exceed this times the fresh count", low=1.0),
+        "rebuild_rule": Param("regrow", "when a hierarchy younger than reuse_steps is rebuilt: "
+                              "when the iterations pass regrow_ratio times the fresh count, or "
+                              "when a solve costs more than the hierarchy's average so far, "
+                              "its build included (rebuild_cost)", kind=str,
+                              choices=("regrow", "cost")),
+        "rebuild_cost": Param(50.0, "with rebuild_rule = cost: what a rebuild costs, in CG "
+                              "iterations", low=0.0),
         "cycle": Param("compiled", "who runs CG and the V-cycle", kind=str,
                        choices=("compiled", "pyamg")),
         "sweeps": Param("one-each-way", "Gauss-Seidel smoothing: one forward sweep before the "
@@ -130,6 +145,7 @@ class AmgCG(LinearSolver):
         self._built_from = None
         self._age = 0
         self._fresh_iterations = 0
+        self._cycle_iterations = 0  # every iteration since the build, the first solve's included
         self.fallbacks = 0  # filtered hierarchies that did not precondition (see solve)
 
     def _build(self, matrix) -> None:
@@ -144,6 +160,7 @@ class AmgCG(LinearSolver):
                         else None)
         self._built_from = matrix.copy()
         self._age = 0
+        self._cycle_iterations = 0
 
     def checkpoint_state(self) -> dict:
         """The matrix the hierarchy was built from and its age: a resumed run rebuilds the
@@ -153,7 +170,8 @@ class AmgCG(LinearSolver):
         m = self._built_from
         return {"indptr": m.indptr, "indices": m.indices, "data": m.data,
                 "shape": np.asarray(m.shape), "age": np.asarray(self._age),
-                "fresh_iterations": np.asarray(self._fresh_iterations)}
+                "fresh_iterations": np.asarray(self._fresh_iterations),
+                "cycle_iterations": np.asarray(self._cycle_iterations)}
 
     def restore_state(self, arrays: dict) -> None:
         if not arrays:
@@ -166,6 +184,7 @@ class AmgCG(LinearSolver):
                                   shape=matrix["shape"]))
         self._age = matrix["age"]
         self._fresh_iterations = matrix["fresh_iterations"]
+        self._cycle_iterations = matrix["cycle_iterations"]
 
     def _source(self, matrix, source=None):
         """What the hierarchy is built from (``hierarchy_from``, or ``source``)."""
@@ -204,11 +223,25 @@ class AmgCG(LinearSolver):
             fresh = iterations
         solve = time.perf_counter() - start - setup
         self._age += 1
+        self._cycle_iterations += fresh
         if rebuilt:  # the count the new hierarchy itself took, not the failed first try's
             self._fresh_iterations = max(fresh, 1)
-        elif iterations > self.regrow_ratio * self._fresh_iterations:
+        elif self._rebuild_pays(iterations):
             self._age = self.reuse_steps  # the next solve rebuilds
         return x, SolveInfo(iterations, residual, setup, solve)
+
+    def _rebuild_pays(self, iterations: int) -> bool:
+        """Whether the next solve should have a fresh hierarchy.
+
+        ``cost``: a hierarchy's cost per solve over its life is (C + sum of its iterations) /
+        K after K solves, C the build's cost in iterations; while its solves get dearer as it
+        ages, that average is least where the latest solve's cost passes it (the replacement
+        rule for a part that wears: keep it while its marginal cost is below its average),
+        so rebuild once K i_K > C + sum. Counted in iterations, not seconds, so that a run
+        repeats to the bit."""
+        if self.rebuild_rule == "cost":
+            return self._age * iterations > self.rebuild_cost + self._cycle_iterations
+        return iterations > self.regrow_ratio * self._fresh_iterations
 
     def _cg(self, matrix, rhs, x0):
         if self.cycle == "compiled":
