@@ -83,3 +83,77 @@ def test_a_restored_solver_goes_on_as_the_uninterrupted_one(rule):
     resumed = REGISTRY.create("linear_solver", params)
     resumed.restore_state(first.checkpoint_state())
     assert solve_all(resumed, systems[13:]) == solve_all(whole, systems)[13:]
+
+
+def pulled_systems(count: int, n: int = 25, seed: int = 4):
+    """A factored Poisson-like matrix (the Gram product of a 2-D difference operator) whose
+    diagonal term grows step by step on a strip of rows, as a soft band's pull does when
+    the surface approaches: up to a thousand times the row's own diagonal."""
+    from particleflow.core.sparse import FactoredMatrix
+
+    rng = np.random.default_rng(seed)
+    one = sp.diags([-np.ones(n - 1), np.ones(n)], [-1, 0], shape=(n, n))
+    gradient = sp.vstack([sp.kron(one, sp.eye(n)), sp.kron(sp.eye(n), one)]).tocsr()
+    rest = sp.diags(0.01 * np.ones(n * n)).tocsr()
+    base = np.asarray(gradient.multiply(gradient).sum(axis=0)).ravel()
+    strip = np.zeros(n * n, dtype=bool)
+    strip[-3 * n:] = True  # the top three rows of the lattice
+    rhs = rng.normal(size=n * n)
+    systems = []
+    for k in range(count):
+        pull = np.where(strip, base * (1000.0 ** (k / (count - 1)) - 1.0), 0.0)
+        systems.append((FactoredMatrix(gradient, rest, pull), rhs))
+    return systems
+
+
+def test_the_diagonal_terms_are_the_diagonals_share_from_d_and_e():
+    from particleflow.core.sparse import FactoredMatrix
+
+    rng = np.random.default_rng(2)
+    n, m = 30, 26
+    gram = sp.random(60, n, density=0.2, random_state=rng, format="csr")
+    rest = sp.random(n, n, density=0.1, random_state=rng, format="csr")
+    transfer = (sp.eye(n, m) + sp.random(n, m, density=0.05, random_state=rng)).tocsr()
+    d, e = rng.uniform(0, 5, n), rng.uniform(0, 5, m)
+    for t, outer in ((None, None), (transfer, e)):
+        with_terms = FactoredMatrix(gram, rest, d, t, outer)
+        without = FactoredMatrix(gram, rest, None, t, None)
+        share = with_terms.tocsr().diagonal() - without.tocsr().diagonal()
+        assert np.allclose(with_terms.diagonal_terms(), share, rtol=1e-12, atol=1e-12)
+
+
+def test_tracking_the_diagonal_keeps_an_old_hierarchy_good_as_a_pull_grows():
+    iterations = {}
+    for track in (False, True):
+        solver = REGISTRY.create("linear_solver", {
+            "type": "amg-cg", "track_diagonal": track, "reuse_steps": 100,
+            "regrow_ratio": 100.0, "hierarchy_from": "matrix", "tolerance": 1e-8})
+        record = solve_all(solver, pulled_systems(12))
+        assert sum(r for r, _ in record) == 1  # built once, never again
+        iterations[track] = [i for _, i in record]
+        if track:  # the finest level's diagonal is the last matrix's
+            last = pulled_systems(12)[-1][0].tocsr().diagonal()
+            slots = solver._diagonal_slots
+            assert np.allclose(solver._levels.a_data[slots], last, rtol=1e-12)
+    # measured: 9 iterations fresh; 9 -> 128 over the pull's growth without tracking, 9 -> 12
+    # with it (a fresh hierarchy at every step: 9 throughout)
+    assert iterations[True][0] == iterations[False][0]
+    assert iterations[False][-1] > 5 * iterations[True][-1]
+    assert max(iterations[True]) <= 2 * iterations[True][0]
+
+
+def test_a_restored_solver_tracks_the_diagonal_from_the_same_base():
+    params = {"type": "amg-cg", "track_diagonal": True, "reuse_steps": 100,
+              "regrow_ratio": 100.0, "hierarchy_from": "matrix"}
+    systems = pulled_systems(12)
+    whole = REGISTRY.create("linear_solver", params)
+    first = REGISTRY.create("linear_solver", params)
+    solve_all(first, systems[:5])
+    state = first.checkpoint_state()
+    assert "diagonal_terms" in state
+    resumed = REGISTRY.create("linear_solver", params)
+    resumed.restore_state(state)
+    assert solve_all(resumed, systems[5:]) == solve_all(whole, systems)[5:]
+    broken = dict(state, diagonal_terms=state["diagonal_terms"][:-1])
+    with pytest.raises(ValueError, match="diagonal terms"):
+        REGISTRY.create("linear_solver", params).restore_state(broken)

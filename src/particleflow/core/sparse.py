@@ -179,6 +179,27 @@ class FactoredMatrix:
             d += self.gram_diagonal()
         return d
 
+    def diagonal_terms(self) -> np.ndarray:
+        """The diagonal's share from d and e, diag(T^T diag(d) T) + e (d + e without T):
+        what a soft band's pull and a compressibility shift add, read from T's entries at
+        no cost (the Gram and V parts would need M formed)."""
+        return self._through_transfer(self.diagonal_part) + self.outer_diagonal
+
+    def coupled_rows(self) -> np.ndarray:
+        """Rows with a Gram part on their diagonal (diag(T^T diag(U^T U) T) > 0): the rows U
+        couples, where a Dirichlet row has none (all False without U)."""
+        if self.gram is None:
+            return np.zeros(self.shape[0], dtype=bool)
+        return self._through_transfer(self.gram_diagonal()) > 0.0
+
+    def _through_transfer(self, values) -> np.ndarray:
+        """diag(T^T diag(values) T) (values itself without T)."""
+        if self.transfer is None:
+            return np.asarray(values, dtype=np.float64).copy()
+        t = self.transfer
+        rows = np.repeat(np.arange(t.shape[0]), np.diff(t.indptr))
+        return np.bincount(t.indices, weights=t.data**2 * values[rows], minlength=self.shape[0])
+
     def gram_diagonal(self) -> np.ndarray:
         """U^T U's diagonal (zeros without U); kept, since U never changes."""
         if self.gram is None:

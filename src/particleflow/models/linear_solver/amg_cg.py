@@ -103,6 +103,10 @@ class AmgCG(LinearSolver):
     both ways on each side): in the violent stage the same iterations within one, at four
     fifths of the cost (docs/performance.md, "One Gauss-Seidel sweep each way").
 
+    Between rebuilds the finest level's diagonal follows the matrix's diagonal terms
+    (``track_diagonal``, the default since the twenty-second session: a soft band's pull
+    moves a row's diagonal by orders of magnitude within a few steps; :meth:`_track_diagonal`).
+
     The default tolerance, 1e-6, is where the warm start pays without changing the physics
     beyond the run's own sensitivity to round-off (docs/performance.md, "A looser PPE
     tolerance", gives the iteration counts and the comparison).
@@ -121,6 +125,10 @@ class AmgCG(LinearSolver):
                               "when a solve costs more than the hierarchy's average so far, "
                               "its build included (rebuild_cost)", kind=str,
                               choices=("regrow", "cost")),
+        "track_diagonal": Param(True, "between rebuilds, move the finest level's diagonal "
+                                "by the change in the matrix's diagonal terms (the soft "
+                                "band's pull, a compressibility shift), read from the factors "
+                                "at no cost", kind=bool),
         "rebuild_cost": Param(50.0, "with rebuild_rule = cost: what a rebuild costs, in CG "
                               "iterations", low=0.0),
         "cycle": Param("compiled", "who runs CG and the V-cycle", kind=str,
@@ -147,6 +155,7 @@ class AmgCG(LinearSolver):
         self._fresh_iterations = 0
         self._cycle_iterations = 0  # every iteration since the build, the first solve's included
         self.fallbacks = 0  # filtered hierarchies that did not precondition (see solve)
+        self._built_terms = None
 
     def _build(self, matrix) -> None:
         with _seeded_global_random():
@@ -161,6 +170,14 @@ class AmgCG(LinearSolver):
         self._built_from = matrix.copy()
         self._age = 0
         self._cycle_iterations = 0
+        self._built_terms = None  # the diagonal terms the hierarchy was built with
+        if self._levels is not None:
+            levels = self._levels
+            n = int(levels.sizes[0])
+            rows = np.repeat(np.arange(n), np.diff(levels.a_indptr[:n + 1].astype(np.int64)))
+            on_diagonal = np.flatnonzero(levels.a_indices[:rows.size].astype(np.int64) == rows)
+            self._diagonal_slots = on_diagonal  # one per row: a filtered matrix stores each
+            self._built_diagonal = levels.a_data[on_diagonal].copy()
 
     def checkpoint_state(self) -> dict:
         """The matrix the hierarchy was built from and its age: a resumed run rebuilds the
@@ -171,7 +188,10 @@ class AmgCG(LinearSolver):
         return {"indptr": m.indptr, "indices": m.indices, "data": m.data,
                 "shape": np.asarray(m.shape), "age": np.asarray(self._age),
                 "fresh_iterations": np.asarray(self._fresh_iterations),
-                "cycle_iterations": np.asarray(self._cycle_iterations)}
+                "cycle_iterations": np.asarray(self._cycle_iterations),
+                **({} if self._built_terms is None
+                   else {"diagonal_terms": np.asarray(self._built_terms),
+                         "diagonal_coupled": np.asarray(self._built_coupled)})}
 
     def restore_state(self, arrays: dict) -> None:
         if not arrays:
@@ -185,6 +205,19 @@ class AmgCG(LinearSolver):
         self._age = matrix["age"]
         self._fresh_iterations = matrix["fresh_iterations"]
         self._cycle_iterations = matrix["cycle_iterations"]
+        terms = arrays.get("diagonal_terms")
+        if terms is not None:  # what the hierarchy was built with (track_diagonal)
+            terms = np.asarray(terms)
+            if (terms.shape != (matrix["shape"][0],) or terms.dtype.kind != "f"
+                    or not np.all(np.isfinite(terms))):
+                raise ValueError("the linear solver's diagonal terms are not a finite vector "
+                                 "of the matrix's size")
+            coupled = np.asarray(arrays.get("diagonal_coupled", np.ones(terms.size, bool)))
+            if coupled.shape != terms.shape or coupled.dtype != np.bool_:
+                raise ValueError("the linear solver's coupled rows are not a mask of the "
+                                 "matrix's size")
+            self._built_terms = terms.astype(np.float64)
+            self._built_coupled = coupled
 
     def _source(self, matrix, source=None):
         """What the hierarchy is built from (``hierarchy_from``, or ``source``)."""
@@ -206,6 +239,8 @@ class AmgCG(LinearSolver):
         rebuilt = self._needs_rebuild(matrix)
         if rebuilt:  # a factored matrix is formed only here
             self._build(self._source(matrix))
+        if self.track_diagonal:
+            self._track_diagonal(matrix)
         setup = time.perf_counter() - start
         x, iterations = self._cg(matrix, rhs, x0)
         residual = _relative_residual(matrix, rhs, x)
@@ -215,6 +250,8 @@ class AmgCG(LinearSolver):
             # hierarchy fall back to the Laplacian surrogate (or the matrix itself)
             self.fallbacks += 1
             self._build(self._source(matrix, "surrogate"))
+            if self.track_diagonal:
+                self._track_diagonal(matrix)
             rebuilt = True
             x, fresh = self._cg(matrix, rhs, x0)
             iterations += fresh
@@ -229,6 +266,28 @@ class AmgCG(LinearSolver):
         elif self._rebuild_pays(iterations):
             self._age = self.reuse_steps  # the next solve rebuilds
         return x, SolveInfo(iterations, residual, setup, solve)
+
+    def _track_diagonal(self, matrix) -> None:
+        """The finest level's diagonal moved by what the matrix's diagonal terms moved since
+        the build: a soft band's pull grows a row's diagonal up to a thousandfold as the row
+        nears the surface, so a hierarchy built a few steps earlier smooths those rows with a
+        diagonal that is far off (with the band, the 4 mm case's violent stage rebuilt at 43 %
+        of its steps; docs/performance.md). The terms are read from the factors
+        (:meth:`FactoredMatrix.diagonal_terms`); nothing else of the hierarchy changes."""
+        if (self._levels is None or not isinstance(matrix, FactoredMatrix)
+                or matrix.gram is None):
+            return
+        terms, coupled = matrix.diagonal_terms(), matrix.coupled_rows()
+        if self._built_terms is None or self._built_terms.shape != terms.shape:
+            self._built_terms, self._built_coupled = terms, coupled
+            return
+        if self._diagonal_slots.size != terms.size:
+            return  # a level-0 row without its diagonal: nothing safe to move
+        # only rows coupled then and now: a row that turned Dirichlet or free swapped its
+        # diagonal term for a Gram part (or back) that the terms do not show, so it keeps the
+        # diagonal it was built with (a Dirichlet row's weight is the free rows' mean)
+        moved = np.where(coupled & self._built_coupled, terms - self._built_terms, 0.0)
+        self._levels.a_data[self._diagonal_slots] = self._built_diagonal + moved
 
     def _rebuild_pays(self, iterations: int) -> bool:
         """Whether the next solve should have a fresh hierarchy.
