@@ -106,22 +106,6 @@ def pulled_systems(count: int, n: int = 25, seed: int = 4):
     return systems
 
 
-def test_the_diagonal_terms_are_the_diagonals_share_from_d_and_e():
-    from particleflow.core.sparse import FactoredMatrix
-
-    rng = np.random.default_rng(2)
-    n, m = 30, 26
-    gram = sp.random(60, n, density=0.2, random_state=rng, format="csr")
-    rest = sp.random(n, n, density=0.1, random_state=rng, format="csr")
-    transfer = (sp.eye(n, m) + sp.random(n, m, density=0.05, random_state=rng)).tocsr()
-    d, e = rng.uniform(0, 5, n), rng.uniform(0, 5, m)
-    for t, outer in ((None, None), (transfer, e)):
-        with_terms = FactoredMatrix(gram, rest, d, t, outer)
-        without = FactoredMatrix(gram, rest, None, t, None)
-        share = with_terms.tocsr().diagonal() - without.tocsr().diagonal()
-        assert np.allclose(with_terms.diagonal_terms(), share, rtol=1e-12, atol=1e-12)
-
-
 def test_tracking_the_diagonal_keeps_an_old_hierarchy_good_as_a_pull_grows():
     iterations = {}
     for track in (False, True):
@@ -157,3 +141,20 @@ def test_a_restored_solver_tracks_the_diagonal_from_the_same_base():
     broken = dict(state, diagonal_terms=state["diagonal_terms"][:-1])
     with pytest.raises(ValueError, match="diagonal terms"):
         REGISTRY.create("linear_solver", params).restore_state(broken)
+
+
+def test_the_diagonal_estimate_is_the_diagonal_where_each_column_of_t_has_one_entry():
+    from particleflow.core.sparse import FactoredMatrix
+
+    rng = np.random.default_rng(6)
+    n, m = 30, 24
+    gram = sp.random(60, n, density=0.2, random_state=rng, format="csr")
+    rest = sp.random(n, n, density=0.1, random_state=rng, format="csr")
+    # rows 0..m-1 scaled onto distinct columns, the others dropped: one entry a column
+    one_each = sp.csr_matrix((rng.uniform(0.5, 1.5, m), (rng.permutation(n)[:m],
+                                                         rng.permutation(m))), shape=(n, m))
+    d, e = rng.uniform(0, 5, n), rng.uniform(0, 5, m)
+    for t, outer in ((None, None), (one_each, e)):
+        matrix = FactoredMatrix(gram, rest, d, t, outer)
+        assert np.allclose(matrix.diagonal_estimate(), matrix.tocsr().diagonal(),
+                           rtol=1e-12, atol=1e-12)

@@ -179,18 +179,15 @@ class FactoredMatrix:
             d += self.gram_diagonal()
         return d
 
-    def diagonal_terms(self) -> np.ndarray:
-        """The diagonal's share from d and e, diag(T^T diag(d) T) + e (d + e without T):
-        what a soft band's pull and a compressibility shift add, read from T's entries at
-        no cost (the Gram and V parts would need M formed)."""
-        return self._through_transfer(self.diagonal_part) + self.outer_diagonal
-
-    def coupled_rows(self) -> np.ndarray:
-        """Rows with a Gram part on their diagonal (diag(T^T diag(U^T U) T) > 0): the rows U
-        couples, where a Dirichlet row has none (all False without U)."""
-        if self.gram is None:
-            return np.zeros(self.shape[0], dtype=bool)
-        return self._through_transfer(self.gram_diagonal()) > 0.0
+    def diagonal_estimate(self) -> np.ndarray:
+        """diag(T^T diag(V + d + U^T U) T) + e: M's diagonal in each column of T with one
+        entry (every row the extrapolations do not reach; a column they do reach misses the
+        couplings between its rows), from what is kept (U^T U's diagonal by the Gram loop,
+        V's by scipy), without forming M."""
+        inner = self.rest.diagonal() + self.diagonal_part
+        if self.gram is not None:
+            inner = inner + self.gram_diagonal()
+        return self._through_transfer(inner) + self.outer_diagonal
 
     def _through_transfer(self, values) -> np.ndarray:
         """diag(T^T diag(values) T) (values itself without T)."""

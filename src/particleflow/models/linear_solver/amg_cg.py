@@ -126,9 +126,9 @@ class AmgCG(LinearSolver):
                               "its build included (rebuild_cost)", kind=str,
                               choices=("regrow", "cost")),
         "track_diagonal": Param(True, "between rebuilds, move the finest level's diagonal "
-                                "by the change in the matrix's diagonal terms (the soft "
-                                "band's pull, a compressibility shift), read from the factors "
-                                "at no cost", kind=bool),
+                                "by the change in the matrix's diagonal (the soft band's "
+                                "pull, rows turning Dirichlet or free), estimated from the "
+                                "factors at no cost", kind=bool),
         "rebuild_cost": Param(50.0, "with rebuild_rule = cost: what a rebuild costs, in CG "
                               "iterations", low=0.0),
         "cycle": Param("compiled", "who runs CG and the V-cycle", kind=str,
@@ -190,8 +190,7 @@ class AmgCG(LinearSolver):
                 "fresh_iterations": np.asarray(self._fresh_iterations),
                 "cycle_iterations": np.asarray(self._cycle_iterations),
                 **({} if self._built_terms is None
-                   else {"diagonal_terms": np.asarray(self._built_terms),
-                         "diagonal_coupled": np.asarray(self._built_coupled)})}
+                   else {"diagonal_terms": np.asarray(self._built_terms)})}
 
     def restore_state(self, arrays: dict) -> None:
         if not arrays:
@@ -212,12 +211,7 @@ class AmgCG(LinearSolver):
                     or not np.all(np.isfinite(terms))):
                 raise ValueError("the linear solver's diagonal terms are not a finite vector "
                                  "of the matrix's size")
-            coupled = np.asarray(arrays.get("diagonal_coupled", np.ones(terms.size, bool)))
-            if coupled.shape != terms.shape or coupled.dtype != np.bool_:
-                raise ValueError("the linear solver's coupled rows are not a mask of the "
-                                 "matrix's size")
             self._built_terms = terms.astype(np.float64)
-            self._built_coupled = coupled
 
     def _source(self, matrix, source=None):
         """What the hierarchy is built from (``hierarchy_from``, or ``source``)."""
@@ -268,26 +262,26 @@ class AmgCG(LinearSolver):
         return x, SolveInfo(iterations, residual, setup, solve)
 
     def _track_diagonal(self, matrix) -> None:
-        """The finest level's diagonal moved by what the matrix's diagonal terms moved since
-        the build: a soft band's pull grows a row's diagonal up to a thousandfold as the row
-        nears the surface, so a hierarchy built a few steps earlier smooths those rows with a
-        diagonal that is far off (with the band, the 4 mm case's violent stage rebuilt at 43 %
-        of its steps; docs/performance.md). The terms are read from the factors
-        (:meth:`FactoredMatrix.diagonal_terms`); nothing else of the hierarchy changes."""
+        """The finest level's diagonal moved by what the matrix's diagonal moved since the
+        build: a soft band's pull grows a row's diagonal up to ten-thousandfold as the row
+        nears the surface, and rows turn Dirichlet or free, so a hierarchy built a few steps
+        earlier smooths those rows with a diagonal that is far off (with the band, the 4 mm
+        case's violent stage rebuilt at 43 % of its steps; docs/performance.md). The diagonal
+        is estimated from the factors at no cost (:meth:`FactoredMatrix.diagonal_estimate`);
+        nothing else of the hierarchy changes."""
         if (self._levels is None or not isinstance(matrix, FactoredMatrix)
                 or matrix.gram is None):
             return
-        terms, coupled = matrix.diagonal_terms(), matrix.coupled_rows()
+        terms = matrix.diagonal_estimate()
         if self._built_terms is None or self._built_terms.shape != terms.shape:
-            self._built_terms, self._built_coupled = terms, coupled
+            self._built_terms = terms
             return
         if self._diagonal_slots.size != terms.size:
             return  # a level-0 row without its diagonal: nothing safe to move
-        # only rows coupled then and now: a row that turned Dirichlet or free swapped its
-        # diagonal term for a Gram part (or back) that the terms do not show, so it keeps the
-        # diagonal it was built with (a Dirichlet row's weight is the free rows' mean)
-        moved = np.where(coupled & self._built_coupled, terms - self._built_terms, 0.0)
-        self._levels.a_data[self._diagonal_slots] = self._built_diagonal + moved
+        moved = self._built_diagonal + (terms - self._built_terms)
+        # a row the estimate misses (an extrapolated row's cross terms) keeps its own
+        self._levels.a_data[self._diagonal_slots] = np.where(moved > 0.0, moved,
+                                                             self._built_diagonal)
 
     def _rebuild_pays(self, iterations: int) -> bool:
         """Whether the next solve should have a fresh hierarchy.
