@@ -134,12 +134,12 @@ def test_a_restored_solver_tracks_the_diagonal_from_the_same_base():
     first = REGISTRY.create("linear_solver", params)
     solve_all(first, systems[:5])
     state = first.checkpoint_state()
-    assert "diagonal_terms" in state
+    assert "diagonal_estimate" in state
     resumed = REGISTRY.create("linear_solver", params)
     resumed.restore_state(state)
     assert solve_all(resumed, systems[5:]) == solve_all(whole, systems)[5:]
-    broken = dict(state, diagonal_terms=state["diagonal_terms"][:-1])
-    with pytest.raises(ValueError, match="diagonal terms"):
+    broken = dict(state, diagonal_estimate=state["diagonal_estimate"][:-1])
+    with pytest.raises(ValueError, match="diagonal estimate"):
         REGISTRY.create("linear_solver", params).restore_state(broken)
 
 

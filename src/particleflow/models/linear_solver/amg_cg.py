@@ -103,7 +103,7 @@ class AmgCG(LinearSolver):
     both ways on each side): in the violent stage the same iterations within one, at four
     fifths of the cost (docs/performance.md, "One Gauss-Seidel sweep each way").
 
-    Between rebuilds the finest level's diagonal follows the matrix's diagonal terms
+    Between rebuilds the finest level's diagonal follows the matrix's diagonal
     (``track_diagonal``, the default since the twenty-second session: a soft band's pull
     moves a row's diagonal by orders of magnitude within a few steps; :meth:`_track_diagonal`).
 
@@ -155,7 +155,7 @@ class AmgCG(LinearSolver):
         self._fresh_iterations = 0
         self._cycle_iterations = 0  # every iteration since the build, the first solve's included
         self.fallbacks = 0  # filtered hierarchies that did not precondition (see solve)
-        self._built_terms = None
+        self._built_estimate = None
 
     def _build(self, matrix) -> None:
         with _seeded_global_random():
@@ -170,7 +170,7 @@ class AmgCG(LinearSolver):
         self._built_from = matrix.copy()
         self._age = 0
         self._cycle_iterations = 0
-        self._built_terms = None  # the diagonal terms the hierarchy was built with
+        self._built_estimate = None  # the matrix's diagonal estimate at the build
         if self._levels is not None:
             levels = self._levels
             n = int(levels.sizes[0])
@@ -189,8 +189,8 @@ class AmgCG(LinearSolver):
                 "shape": np.asarray(m.shape), "age": np.asarray(self._age),
                 "fresh_iterations": np.asarray(self._fresh_iterations),
                 "cycle_iterations": np.asarray(self._cycle_iterations),
-                **({} if self._built_terms is None
-                   else {"diagonal_terms": np.asarray(self._built_terms)})}
+                **({} if self._built_estimate is None
+                   else {"diagonal_estimate": np.asarray(self._built_estimate)})}
 
     def restore_state(self, arrays: dict) -> None:
         if not arrays:
@@ -204,14 +204,14 @@ class AmgCG(LinearSolver):
         self._age = matrix["age"]
         self._fresh_iterations = matrix["fresh_iterations"]
         self._cycle_iterations = matrix["cycle_iterations"]
-        terms = arrays.get("diagonal_terms")
-        if terms is not None:  # what the hierarchy was built with (track_diagonal)
-            terms = np.asarray(terms)
-            if (terms.shape != (matrix["shape"][0],) or terms.dtype.kind != "f"
-                    or not np.all(np.isfinite(terms))):
-                raise ValueError("the linear solver's diagonal terms are not a finite vector "
+        estimate = arrays.get("diagonal_estimate")
+        if estimate is not None:  # the diagonal the hierarchy was built with (track_diagonal)
+            estimate = np.asarray(estimate)
+            if (estimate.shape != (matrix["shape"][0],) or estimate.dtype.kind != "f"
+                    or not np.all(np.isfinite(estimate))):
+                raise ValueError("the linear solver's diagonal estimate is not a finite vector "
                                  "of the matrix's size")
-            self._built_terms = terms.astype(np.float64)
+            self._built_estimate = estimate.astype(np.float64)
 
     def _source(self, matrix, source=None):
         """What the hierarchy is built from (``hierarchy_from``, or ``source``)."""
@@ -272,13 +272,13 @@ class AmgCG(LinearSolver):
         if (self._levels is None or not isinstance(matrix, FactoredMatrix)
                 or matrix.gram is None):
             return
-        terms = matrix.diagonal_estimate()
-        if self._built_terms is None or self._built_terms.shape != terms.shape:
-            self._built_terms = terms
+        estimate = matrix.diagonal_estimate()
+        if self._built_estimate is None or self._built_estimate.shape != estimate.shape:
+            self._built_estimate = estimate
             return
-        if self._diagonal_slots.size != terms.size:
+        if self._diagonal_slots.size != estimate.size:
             return  # a level-0 row without its diagonal: nothing safe to move
-        moved = self._built_diagonal + (terms - self._built_terms)
+        moved = self._built_diagonal + (estimate - self._built_estimate)
         # a row the estimate misses (an extrapolated row's cross terms) keeps its own
         self._levels.a_data[self._diagonal_slots] = np.where(moved > 0.0, moved,
                                                              self._built_diagonal)
