@@ -145,3 +145,43 @@ def test_the_filtered_matrix_drops_weak_couplings_and_keeps_row_sums(seed, densi
     assert np.array_equal(kept[off & ~weak], dense[off & ~weak])
     if threshold == 0.0:
         assert np.array_equal(kept, dense)
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 10_000), density=st.floats(0.05, 0.5), block=st.sampled_from([2, 3]),
+       repeats=st.booleans())
+def test_rows_in_groups_of_one_pattern_apply_to_the_bit(seed, density, block, repeats):
+    """U's rows in groups of one column pattern (a particle's gradient components) are
+    applied a group at a time, with the one-row loop's sums to the bit, a column met twice in
+    a row (as image pairs make it) included; a false claim is refused."""
+    rng = np.random.default_rng(seed)
+    n, groups = 25, 12
+    indptr, indices, data = [0], [], []
+    for _ in range(groups):
+        pattern = np.flatnonzero(rng.random(n) < density)
+        if repeats and pattern.size:
+            pattern = np.concatenate([pattern, rng.choice(pattern, 2)])
+        for _ in range(block):
+            indices.extend(pattern)
+            data.extend(rng.normal(size=pattern.size))
+            indptr.append(len(indices))
+    gram = sp.csr_matrix((np.asarray(data), np.asarray(indices, dtype=np.int32),
+                          np.asarray(indptr, dtype=np.int32)), shape=(groups * block, n))
+    rest = sp.random(n, n, density=0.1, format="csr", random_state=rng)
+    diagonal = rng.random(n)
+    plain = FactoredMatrix(gram, rest, diagonal)
+    blocked = FactoredMatrix(gram, rest, diagonal, gram_block=block)
+    x = rng.normal(size=n)
+    assert np.array_equal(blocked.product(x), plain.product(x))
+    transfer = (sp.random(n, n, density=0.1, format="csr", random_state=rng)
+                + sp.identity(n)).tocsr()
+    assert blocked.reduced(transfer).gram_block == block
+    assert np.array_equal(blocked.reduced(transfer).product(x),
+                          plain.reduced(transfer).product(x))
+    if gram.nnz:
+        broken = gram.copy()
+        broken.indices[0] = (broken.indices[0] + 1) % n
+        with pytest.raises(ValueError, match="groups"):
+            FactoredMatrix(broken, rest, diagonal, gram_block=block)
+    with pytest.raises(ValueError, match="groups"):
+        FactoredMatrix(gram[:-1], rest, diagonal, gram_block=block)

@@ -100,3 +100,30 @@ def test_amg_cg_cycles_agree_through_the_component(sweeps):
     assert np.linalg.norm(x_c - x_p) <= 1e-8 * np.linalg.norm(x_p)
     assert abs(info_c.iterations - info_p.iterations) <= 1
     assert info_c.residual <= 1e-10
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_sweep_from_zero_is_the_full_sweep_to_the_bit(seed):
+    """The pre-smoother starts from x = 0 and reads only the columns below each row; rows
+    need not be sorted (pyamg's Galerkin products leave them unsorted)."""
+    from particleflow.models.linear_solver.vcycle import _forward_from_zero, _gauss_seidel
+
+    rng = np.random.default_rng(seed)
+    n = 200
+    matrix = sp.random(n, n, density=0.05, format="csr", random_state=rng)
+    matrix = (matrix + matrix.T + sp.diags(rng.random(n) + 5.0)).tocsr()
+    for row in range(n):  # shuffle each row's entries: an unsorted CSR matrix
+        begin, end = matrix.indptr[row], matrix.indptr[row + 1]
+        order = begin + rng.permutation(end - begin)
+        matrix.indices[begin:end] = matrix.indices[order]
+        matrix.data[begin:end] = matrix.data[order]
+    matrix.has_sorted_indices = False
+    indptr, indices = matrix.indptr.astype(np.uint64), matrix.indices.astype(np.uint64)
+    b = rng.normal(size=n)
+    full, zero = np.zeros(n), np.zeros(n)
+    start = np.uint64(0)
+    _gauss_seidel(indptr, indices, matrix.data, start, start, full, b, start, start,
+                  np.uint64(n), True)
+    _forward_from_zero(indptr, indices, matrix.data, start, start, zero, b, start, start,
+                       np.uint64(n))
+    assert np.array_equal(full, zero)

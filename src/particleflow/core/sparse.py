@@ -17,26 +17,72 @@ from .forming import product_sum
 
 
 @nb.njit(cache=True)
-def _inner_product(g_indptr, g_indices, g_data, r_indptr, r_indices, r_data, d, x, y):
+def _inner_product(block, g_indptr, g_indices, g_data, r_indptr, r_indices, r_data, d, x, y):
     """y = (U^T U + V + diag(d)) x. V's rows first, each summed in its index order from d x:
     with no U and d = 0 this is the plain CSR product to the bit. U^T (U x) is one pass over
-    U's rows, each read twice while in cache: its dot product with x, then scattered back."""
+    U's rows, each read twice while in cache: its dot product with x, then scattered back.
+
+    ``block`` > 1 (at most 3) says U's rows come in groups of that many with one column
+    pattern (the gradient's components of one particle): a group's dot products then share
+    one pass over its columns and their x, and each row still scatters in turn, so every sum
+    is the one-row loop's to the bit (a column met twice in a row, as an image pair can make
+    it, gets its additions in the same order)."""
     for row in range(x.size):
         s = d[row] * x[row]
         for k in range(r_indptr[row], r_indptr[row + 1]):
             s += r_data[k] * x[r_indices[k]]
         y[row] = s
-    for row in range(g_indptr.size - 1):
-        s = 0.0
-        for k in range(g_indptr[row], g_indptr[row + 1]):
-            s += g_data[k] * x[g_indices[k]]
-        if s != 0.0:
+    rows = g_indptr.size - 1
+    if block == 1:
+        for row in range(rows):
+            s = 0.0
             for k in range(g_indptr[row], g_indptr[row + 1]):
-                y[g_indices[k]] += g_data[k] * s
+                s += g_data[k] * x[g_indices[k]]
+            if s != 0.0:
+                for k in range(g_indptr[row], g_indptr[row + 1]):
+                    y[g_indices[k]] += g_data[k] * s
+        return
+    for first in range(0, rows, block):
+        begin, end = g_indptr[first], g_indptr[first + 1]
+        width = end - begin
+        s0, s1, s2 = 0.0, 0.0, 0.0
+        for k in range(begin, end):
+            value = x[g_indices[k]]
+            s0 += g_data[k] * value
+            s1 += g_data[k + width] * value
+            if block == 3:
+                s2 += g_data[k + 2 * width] * value
+        if s0 != 0.0:
+            for k in range(begin, end):
+                y[g_indices[k]] += g_data[k] * s0
+        if s1 != 0.0:
+            for k in range(begin, end):
+                y[g_indices[k]] += g_data[k + width] * s1
+        if block == 3 and s2 != 0.0:
+            for k in range(begin, end):
+                y[g_indices[k]] += g_data[k + 2 * width] * s2
 
 
 @nb.njit(cache=True)
-def factored_product(composed, t_indptr, t_indices, t_data, g_indptr, g_indices, g_data,
+def _blocked(indptr, indices, block):
+    """Whether the rows come in groups of ``block`` with one column pattern."""
+    rows = indptr.size - 1
+    if rows % block:
+        return False
+    for first in range(0, rows, block):
+        width = indptr[first + 1] - indptr[first]
+        for b in range(1, block):
+            if indptr[first + b + 1] - indptr[first + b] != width:
+                return False
+            offset = indptr[first + b] - indptr[first]
+            for k in range(indptr[first], indptr[first + 1]):
+                if indices[k + offset] != indices[k]:
+                    return False
+    return True
+
+
+@nb.njit(cache=True)
+def factored_product(composed, block, t_indptr, t_indices, t_data, g_indptr, g_indices, g_data,
                      r_indptr, r_indices, r_data, d, e, x, y):
     """y = M x for the arrays of :meth:`FactoredMatrix.arrays`; returns x . y. Composed
     (M = T^T A T + diag(e)): T x, A applied, then T^T's scatter."""
@@ -49,7 +95,8 @@ def factored_product(composed, t_indptr, t_indices, t_data, g_indptr, g_indices,
                 s += t_data[k] * x[t_indices[k]]
             w[row] = s
         v = np.empty(inner)
-        _inner_product(g_indptr, g_indices, g_data, r_indptr, r_indices, r_data, d, w, v)
+        _inner_product(block, g_indptr, g_indices, g_data, r_indptr, r_indices, r_data, d, w,
+                       v)
         for c in range(x.size):
             y[c] = e[c] * x[c]
         for row in range(inner):
@@ -57,7 +104,8 @@ def factored_product(composed, t_indptr, t_indices, t_data, g_indptr, g_indices,
                 for k in range(t_indptr[row], t_indptr[row + 1]):
                     y[t_indices[k]] += t_data[k] * v[row]
     else:
-        _inner_product(g_indptr, g_indices, g_data, r_indptr, r_indices, r_data, d, x, y)
+        _inner_product(block, g_indptr, g_indices, g_data, r_indptr, r_indices, r_data, d, x,
+                       y)
     total = 0.0
     for row in range(x.size):
         total += x[row] * y[row]
@@ -122,7 +170,7 @@ class FactoredMatrix:
     built from M, whose Gram part couples every pair within twice the gradient's reach."""
 
     def __init__(self, gram, rest, diagonal_part=None, transfer=None, outer_diagonal=None,
-                 surrogate_scale=None, gram_diagonal=None):
+                 surrogate_scale=None, gram_diagonal=None, gram_block=1):
         self.surrogate_scale = None if surrogate_scale is None else float(surrogate_scale)
         self.rest = sp.csr_matrix(rest)
         n = self.rest.shape[0]
@@ -131,6 +179,14 @@ class FactoredMatrix:
             if gram.shape[1] != n:
                 raise ValueError(f"U has {gram.shape[1]} columns, V {n}")
         self.gram = gram
+        # rows of U in groups of one column pattern (a particle's gradient components): the
+        # product reads each group's columns once (checked: a wrong claim would be wrong sums)
+        self.gram_block = int(gram_block)
+        if self.gram_block != 1:
+            if gram is None or self.gram_block not in (2, 3) or not _blocked(
+                    gram.indptr, gram.indices, self.gram_block):
+                raise ValueError(f"U's rows are not in groups of {gram_block} with one column "
+                                 "pattern")
         # U^T U's diagonal, the squared column sums of U: given by the loop that built U (which
         # sums them in U's entry order, as a bincount over U would), or summed once when asked
         if gram is None or gram_diagonal is None:
@@ -252,14 +308,14 @@ class FactoredMatrix:
         return y
 
     def arrays(self):
-        """(composed, T's, U's and V's indptr, indices, data, d, e) for the compiled loops,
-        every index array of one unsigned type (one compiled signature)."""
+        """(composed, U's row block, T's, U's and V's indptr, indices, data, d, e) for the
+        compiled loops, every index array of one unsigned type (one compiled signature)."""
         m = self.shape[0]
         gram = self.gram if self.gram is not None else sp.csr_matrix((0, self.rest.shape[0]))
         transfer = self.transfer if self.transfer is not None else sp.csr_matrix((0, m))
         big = max(gram.nnz, self.rest.nnz, transfer.nnz) >= 2**31
         unsigned = np.uint64 if big else np.uint32
-        arrays = [self.transfer is not None]
+        arrays = [self.transfer is not None, self.gram_block if self.gram is not None else 1]
         for matrix in (transfer, gram, self.rest):
             arrays += [_unsigned(matrix.indptr, unsigned), _unsigned(matrix.indices, unsigned),
                        matrix.data.astype(np.float64, copy=False)]
@@ -269,7 +325,7 @@ class FactoredMatrix:
         """Rows that no chain of couplings links to an ``anchored`` row."""
         if self.transfer is not None:
             return FactoredMatrix(None, self.tocsr()).unanchored(anchored)
-        _, _, _, _, g_indptr, g_indices, _, r_indptr, r_indices, _, _, _ = self.arrays()
+        _, _, _, _, _, g_indptr, g_indices, _, r_indptr, r_indices, _, _, _ = self.arrays()
         return _unanchored(g_indptr, g_indices, r_indptr, r_indices,
                            np.asarray(anchored, dtype=np.bool_))
 
@@ -281,7 +337,7 @@ class FactoredMatrix:
         if self.gram is not None:
             return FactoredMatrix(self.gram, self.rest, self.diagonal_part, transfer,
                                   surrogate_scale=self.surrogate_scale,
-                                  gram_diagonal=self._gram_diagonal)
+                                  gram_diagonal=self._gram_diagonal, gram_block=self.gram_block)
         rest = self.rest
         if np.any(self.diagonal_part):
             rest = (rest + sp.diags(self.diagonal_part)).tocsr()

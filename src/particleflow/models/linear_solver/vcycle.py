@@ -115,6 +115,28 @@ def _gauss_seidel(indptr, indices, data, pointer_start, entry_start, x, b, x_sta
 
 
 @nb.njit(cache=True)
+def _forward_from_zero(indptr, indices, data, pointer_start, entry_start, x, b, x_start,
+                       b_start, n):
+    """The forward sweep of :func:`_gauss_seidel` from x = 0: the columns above the row still
+    hold zeros, so only those below it are read (their products would subtract zeros; the
+    rows need not be sorted). Half the sweep's loads and products, the same sums."""
+    one = np.uint64(1)
+    for row in range(n):
+        begin = entry_start + indptr[pointer_start + row]
+        end = entry_start + indptr[pointer_start + row + one]
+        total = b[b_start + row]
+        diagonal = 0.0
+        for k in range(begin, end):
+            col = indices[k]
+            if col < row:
+                total -= data[k] * x[x_start + col]
+            elif col == row:
+                diagonal = data[k]
+        if diagonal != 0.0:
+            x[x_start + row] = total / diagonal
+
+
+@nb.njit(cache=True)
 def _apply(indptr, indices, data, pointer_start, entry_start, x, x_start, y, y_start, rows,
            accumulate):
     """y[rows] (+)= M x for one stored level matrix M (all indices unsigned)."""
@@ -144,8 +166,8 @@ def vcycle(levels, rhs, out, x, b, work):
         pa, ea = levels.a_pointer_offset[lvl], levels.a_offset[lvl]
         for i in range(n):
             x[v + i] = 0.0
-        _gauss_seidel(levels.a_indptr, levels.a_indices, levels.a_data, pa, ea, x, b, v, v, n,
-                      True)
+        _forward_from_zero(levels.a_indptr, levels.a_indices, levels.a_data, pa, ea, x, b, v, v,
+                           n)
         if levels.symmetric_sweeps:
             _gauss_seidel(levels.a_indptr, levels.a_indices, levels.a_data, pa, ea, x, b, v, v,
                           n, False)
@@ -189,14 +211,14 @@ def vcycle_cg(matrix, rhs, x, levels: FlatLevels, tolerance: float,
 
 
 @nb.njit(cache=True)
-def _vcycle_cg(composed, t_indptr, t_indices, t_data, g_indptr, g_indices, g_data, indptr,
-               indices, data, diagonal, outer_diagonal, rhs, x, levels, tolerance,
+def _vcycle_cg(composed, block, t_indptr, t_indices, t_data, g_indptr, g_indices, g_data,
+               indptr, indices, data, diagonal, outer_diagonal, rhs, x, levels, tolerance,
                max_iterations):
     n = rhs.size
     total = levels.vector_offset[-1]
     buffer_x, buffer_b, buffer_work = np.empty(total), np.empty(total), np.empty(total)
     residual, q, z = np.empty(n), np.empty(n), np.empty(n)
-    factored_product(composed, t_indptr, t_indices, t_data, g_indptr, g_indices, g_data,
+    factored_product(composed, block, t_indptr, t_indices, t_data, g_indptr, g_indices, g_data,
                      indptr, indices, data, diagonal, outer_diagonal, x, q)
     for r in range(n):
         residual[r] = rhs[r] - q[r]
@@ -207,8 +229,8 @@ def _vcycle_cg(composed, t_indptr, t_indices, t_data, g_indptr, g_indices, g_dat
     p = z.copy()
     rz = np.dot(residual, z)
     for iteration in range(1, max_iterations + 1):
-        pq = factored_product(composed, t_indptr, t_indices, t_data, g_indptr, g_indices, g_data,
-                              indptr, indices, data, diagonal, outer_diagonal, p, q)
+        pq = factored_product(composed, block, t_indptr, t_indices, t_data, g_indptr, g_indices,
+                              g_data, indptr, indices, data, diagonal, outer_diagonal, p, q)
         if pq <= 0.0:
             return iteration  # A is not positive definite along p: nothing more CG can do
         step = rz / pq

@@ -187,7 +187,8 @@ class ExactProjection(Projection):
                            if 0.0 < self.stabilisation < 1.0 else None)
         self._offset = (self._key(sim), offset)
         return FactoredMatrix(gram, rest, diagonal, surrogate_scale=surrogate_scale,
-                              gram_diagonal=gram_square), anchored
+                              gram_diagonal=gram_square,
+                              gram_block=vector.shape[1] if gram is not None else 1), anchored
 
     def _mirrored_share(self) -> float:
         """How much of the images' reflected velocity the divergence takes: all of it but the
