@@ -95,8 +95,8 @@ def split_by_faces(neighbors: Neighbors, position, kind, face, offset,
     seen_ptr, seen_idx, hidden_ptr, hidden_idx = _split(
         neighbors.indptr, neighbors.indices, position, kind, face, offset,
         np.ascontiguousarray(normal, dtype=np.float64))
-    return (Neighbors(seen_ptr, seen_idx, neighbors.radius),
-            Neighbors(hidden_ptr, hidden_idx, neighbors.radius))
+    return (Neighbors(seen_ptr, seen_idx, neighbors.radius, neighbors.position),
+            Neighbors(hidden_ptr, hidden_idx, neighbors.radius, neighbors.position))
 
 
 def seen_from(point, position, face, offset, normal) -> np.ndarray:

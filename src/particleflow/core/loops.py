@@ -41,6 +41,7 @@ def number_density(position, neighbors, re, kernel) -> np.ndarray:
 
     everyone = np.ones(position.shape[0], dtype=np.bool_)
     out = np.empty(position.shape[0])
+    neighbors = neighbors.within(re, position)
     return specialise(scalar_pair_sum, kernel.weight, term=weight_term)(
         position, position, neighbors.indptr, neighbors.indices, everyone, everyone, re, 1.0,
         out)

@@ -10,7 +10,7 @@ sorted, with no sort (an insertion sort was 40 % of the search; docs/performance
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numba as nb
 import numpy as np
@@ -24,14 +24,65 @@ class Neighbors:
 
     Both arrays are uint32: with unsigned indices numba drops the wrap-around handling it adds
     to every signed array access, which made the pair loops markedly faster
-    (docs/performance.md); 2^32 pairs are far beyond one machine's cases."""
+    (docs/performance.md); 2^32 pairs are far beyond one machine's cases.
+
+    ``position`` is a copy of the positions the lists were found at (None where unknown, as
+    after a restart): :meth:`within` needs it."""
 
     indptr: np.ndarray
     indices: np.ndarray
     radius: float
+    position: np.ndarray | None = field(default=None, repr=False)
+    _within: dict = field(default_factory=dict, repr=False, compare=False)
 
     def of(self, i: int) -> np.ndarray:
         return self.indices[self.indptr[i]:self.indptr[i + 1]]
+
+    def within(self, radius: float, position: np.ndarray) -> "Neighbors":
+        """The lists cut to the pairs closer than ``radius`` at ``position``, in the same
+        order, where ``position`` is the one the lists were found at; else these lists.
+
+        Every pair loop skips the pairs at r >= re by the same test (``squared_distance(...)
+        < re * re``), so a loop with cut-off re reaches the same pairs in the same order in
+        either list: the same sums to the bit, minus the pairs it would skip (a 2.1 l0 loop
+        skipped nearly half of the 2.8 l0 lists, at a mispredicted branch each). Positions
+        move between searches (the next step's explicit stage uses these lists): then the
+        whole lists, which still hold every pair the loop needs."""
+        if radius >= self.radius or self.position is None or (
+                position is not self.position and not np.array_equal(position, self.position)):
+            return self
+        key = float(radius)
+        cut = self._within.get(key)
+        if cut is None:
+            indptr, indices = _cut(self.indptr, self.indices, self.position, key * key)
+            cut = Neighbors(indptr, indices, key, self.position)
+            self._within[key] = cut
+        return cut
+
+
+@nb.njit(cache=True, parallel=True)
+def _cut(indptr, indices, position, radius_squared):
+    """The entries with squared_distance < radius_squared, each row in its order."""
+    n = indptr.size - 1
+    counts = np.zeros(n, dtype=np.int64)
+    for i in nb.prange(n):
+        kept = 0
+        for k in range(indptr[i], indptr[i + 1]):
+            if squared_distance(position, i, indices[k]) < radius_squared:
+                kept += 1
+        counts[i] = kept
+    out_indptr = np.zeros(n + 1, dtype=np.uint32)
+    for i in range(n):
+        out_indptr[i + 1] = out_indptr[i] + counts[i]
+    out_indices = np.empty(out_indptr[n], dtype=np.uint32)
+    for i in nb.prange(n):
+        fill = out_indptr[i]
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            if squared_distance(position, i, j) < radius_squared:
+                out_indices[fill] = j
+                fill += 1
+    return out_indptr, out_indices
 
 
 @nb.njit(cache=True)
@@ -69,25 +120,36 @@ def _bin(position, radius):
 REACH = 2
 
 
+#: marks a buffered neighbour that is also within the inner radius (indices stay below 2^31)
+_INNER = np.uint32(1 << 31)
+
+
 @nb.njit(cache=True, parallel=True)
-def _search(position, radius, cell_size, reach, low, counts, start, order, width):
+def _search(position, radius, inner, cell_size, reach, low, counts, start, order, width):
     """One pass over the cells within ``reach`` of each particle's, into a buffer of ``width``
-    per particle, then the CSR arrays by a scatter in ascending particle order.
+    per particle, then the CSR arrays by a scatter in ascending particle order; the pairs
+    also closer than ``inner`` (0: none) into a second pair of CSR arrays the same way.
 
     Particles are visited in cell order, so neighbouring threads' reads stay in cache. The
     distance test is exact under the swap of i and j, so j is in i's list exactly when i is in
     j's: writing each i into its neighbours' lists, i ascending, gives every list sorted.
+    The inner lists are those of :meth:`Neighbors.within` to the bit (the same distance test
+    against inner * inner), at the cost of a comparison and a second scatter, where cutting
+    the lists afterwards repeated the distances of every pair.
     Returns the CSR arrays and the largest count: if that exceeds ``width`` the lists are not
     filled and the caller searches again with a wider buffer.
     """
     n, dim = position.shape
     r2 = radius * radius
+    inner2 = inner * inner
     side = 2 * reach + 1
     buffer = np.empty((n, width), dtype=np.uint32)
     count = np.zeros(n, dtype=np.int64)
+    inner_count = np.zeros(n, dtype=np.int64)
     for s in nb.prange(n):
         i = order[s]
         found = 0
+        close = 0
         cx = int((position[i, 0] - low[0]) / cell_size)
         first, last = max(cx - reach, 0), min(cx + reach, counts[0] - 1)
         for k in range(side ** (dim - 1)):
@@ -107,31 +169,55 @@ def _search(position, radius, cell_size, reach, low, counts, start, order, width
                 continue
             for t in range(start[c + first], start[c + last + 1]):
                 j = order[t]
-                if j != i and squared_distance(position, i, j) < r2:
+                if j == i:
+                    continue
+                distance2 = squared_distance(position, i, j)
+                if distance2 < r2:
+                    mark = np.uint32(j)
+                    if distance2 < inner2:
+                        mark |= _INNER
+                        close += 1
                     if found < width:
-                        buffer[i, found] = j
+                        buffer[i, found] = mark
                     found += 1
         count[i] = found
+        inner_count[i] = close
     longest = count.max() if n > 0 else 0
     indptr = np.zeros(n + 1, dtype=np.uint32)
+    inner_indptr = np.zeros(n + 1, dtype=np.uint32)
     for i in range(n):
         indptr[i + 1] = indptr[i] + min(count[i], width)
+        inner_indptr[i + 1] = inner_indptr[i] + inner_count[i]
     indices = np.empty(indptr[n], dtype=np.uint32)
+    inner_indices = np.empty(inner_indptr[n], dtype=np.uint32)
     if longest > width:
-        return indptr, indices, longest
+        return indptr, indices, inner_indptr, inner_indices, longest
     fill = indptr[:-1].astype(np.int64)
+    inner_fill = inner_indptr[:-1].astype(np.int64)
+    every = ~_INNER
     for i in range(n):
         for a in range(count[i]):
-            j = buffer[i, a]
+            mark = buffer[i, a]
+            j = mark & every
             indices[fill[j]] = i
             fill[j] += 1
-    return indptr, indices, longest
+            if mark & _INNER:
+                inner_indices[inner_fill[j]] = i
+                inner_fill[j] += 1
+    return indptr, indices, inner_indptr, inner_indices, longest
 
 
-def find_neighbors(position: np.ndarray, radius: float) -> Neighbors:
-    """All pairs closer than ``radius`` (metres), as sorted CSR lists."""
+def find_neighbors(position: np.ndarray, radius: float, inner=()) -> Neighbors:
+    """All pairs closer than ``radius`` (metres), as sorted CSR lists; with ``inner``, a
+    smaller radius, also those closer than it, kept as :meth:`Neighbors.within` of it."""
     if not np.all(np.isfinite(position)):
         raise ValueError("positions contain non-finite values")
+    if position.shape[0] >= 2**31:
+        raise ValueError(f"{position.shape[0]} particles: the lists hold indices below 2^31")
+    inner = sorted({float(r) for r in inner if 0.0 < r < radius})
+    if len(inner) > 1:
+        raise ValueError(f"one inner radius at most, not {inner}")
+    cut = inner[0] if inner else 0.0
     dim = position.shape[1]
     cell_size = radius / REACH
     low, counts, start, order = _bin(position, cell_size)
@@ -146,9 +232,13 @@ def find_neighbors(position: np.ndarray, radius: float) -> Neighbors:
     filled = occupancy[occupancy > 0]
     mean = float(filled.mean()) if filled.size else 1.0
     width = max(1, min(bound, 2 * cells * int(np.ceil(mean))))
-    indptr, indices, longest = _search(position, radius, cell_size, REACH, low, counts, start,
-                                       order, width)
-    if longest > width:
-        indptr, indices, _ = _search(position, radius, cell_size, REACH, low, counts, start,
-                                     order, int(longest))
-    return Neighbors(indptr, indices, radius)
+    found = _search(position, radius, cut, cell_size, REACH, low, counts, start, order, width)
+    if found[-1] > width:
+        found = _search(position, radius, cut, cell_size, REACH, low, counts, start, order,
+                        int(found[-1]))
+    indptr, indices, inner_indptr, inner_indices, _ = found
+    copy = position.copy()
+    neighbors = Neighbors(indptr, indices, radius, copy)
+    if inner:
+        neighbors._within[cut] = Neighbors(inner_indptr, inner_indices, cut, copy)
+    return neighbors

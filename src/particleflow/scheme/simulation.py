@@ -77,7 +77,12 @@ class Simulation:
         from ..core.neighbors import find_neighbors
 
         state = self.state
-        neighbors = find_neighbors(state.position, self.settings.search_radius)
+        # the shorter radii's lists come with the search (Neighbors.within): 2.1 l0 loops
+        # then skip no pairs of the 2.8 l0 lists
+        radius = self.settings.search_radius
+        shorter = [r for r in self.settings.radii.values() if r < radius]
+        neighbors = find_neighbors(state.position, radius,
+                                   [max(shorter)] if len(set(shorter)) == 1 else ())
         normal = self.plate_normal(state.time + self.settings.dt) if state.face.any() else None
         self.neighbors, self.hidden_neighbors = split_by_faces(
             neighbors, state.position, state.kind, state.face, state.face_offset, normal)
@@ -111,7 +116,11 @@ class Simulation:
         """The bundle an operator sums over for ``use`` ("gradient", "divergence" or
         "laplacian"), at the current positions and neighbour lists."""
         radius, density = self._OPERATOR_USES[use]
-        return Neighbourhood(self.state.position, self.neighbors, self.settings.radii[radius],
+        # the lists cut to the use's radius where the positions are the search's (bit-equal
+        # sums, fewer pairs: core/neighbors.py, Neighbors.within)
+        re = self.settings.radii[radius]
+        return Neighbourhood(self.state.position,
+                             self.neighbors.within(re, self.state.position), re,
                              self.n0[density], self.kernel,
                              self.lam if use == "laplacian" else float("nan"),
                              None if use == "laplacian" else self.state.renormalisation)

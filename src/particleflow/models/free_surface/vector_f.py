@@ -23,9 +23,10 @@ def surface_vector_norms(inputs, target):
     position = inputs.position
     everyone = np.ones(position.shape[0], dtype=np.bool_)
     vector = np.empty_like(position)
+    neighbors = inputs.neighbors.within(inputs.re, position)
     specialise(vector_pair_sum, inputs.kernel.weight, coefficient=away_from_neighbour,
                component=along_pair)(
-        position, position, inputs.neighbors.indptr, inputs.neighbors.indices, target,
+        position, position, neighbors.indptr, neighbors.indices, target,
         everyone, inputs.re, 1.0, vector)
     return position.shape[1] / inputs.n0 * np.sqrt((vector * vector).sum(axis=1))
 
