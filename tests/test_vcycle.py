@@ -127,3 +127,89 @@ def test_the_sweep_from_zero_is_the_full_sweep_to_the_bit(seed):
     _forward_from_zero(indptr, indices, matrix.data, start, start, zero, b, start, start,
                        np.uint64(n))
     assert np.array_equal(full, zero)
+
+
+@pytest.mark.parametrize("symmetric", [True, False], ids=["symmetric", "one-each-way"])
+def test_the_parallel_cycle_solves_as_the_serial_one_at_any_thread_count(hierarchy, symmetric):
+    """One block is the serial cycle (to the dot products' order); more blocks converge to the
+    tolerance in about as many iterations, and every thread count gives the same bits."""
+    import numba
+
+    from particleflow.models.linear_solver.parallel_cycle import parallel_vcycle_cg
+
+    matrix, _ = hierarchy
+    levels = flatten(_built(matrix, symmetric), symmetric)
+    rhs = np.random.default_rng(6).normal(size=matrix.shape[0])
+    serial = np.zeros_like(rhs)
+    serial_iterations = vcycle_cg(matrix, rhs, serial, levels, 1e-10, 300)
+    one = np.zeros_like(rhs)
+    assert parallel_vcycle_cg(matrix, rhs, one, levels, 1e-10, 300, 1) == serial_iterations
+    assert np.linalg.norm(one - serial) <= 1e-12 * np.linalg.norm(serial)
+    threads = numba.get_num_threads()
+    try:
+        for blocks in (3, 8):
+            solutions = []
+            for count in sorted({1, threads}):
+                numba.set_num_threads(count)
+                x = np.zeros_like(rhs)
+                iterations = parallel_vcycle_cg(matrix, rhs, x, levels, 1e-10, 300, blocks)
+                assert np.linalg.norm(rhs - matrix @ x) <= 1e-10 * np.linalg.norm(rhs)
+                assert iterations <= 1.5 * serial_iterations + 1
+                solutions.append(x)
+            assert all(np.array_equal(s, solutions[0]) for s in solutions)
+    finally:
+        numba.set_num_threads(threads)
+
+
+def test_the_parallel_cycle_is_symmetric_positive_definite():
+    """The hybrid sweeps keep the cycle a symmetric positive definite operator (CG's need),
+    and with one block it is the serial cycle."""
+    from particleflow.models.linear_solver.parallel_cycle import parallel_cycle
+
+    matrix = poisson(10)
+    built = _built(matrix, False, max_coarse=5)
+    assert len(built.levels) >= 3
+    levels = flatten(built, False)
+    n, total = matrix.shape[0], int(levels.vector_offset[-1])
+    for blocks in (1, 4, 7):
+        operator = np.array([parallel_cycle(levels, unit, blocks) for unit in np.eye(n)]).T
+        assert np.abs(operator - operator.T).max() <= 1e-12 * np.abs(operator).max()
+        assert np.linalg.eigvalsh(0.5 * (operator + operator.T)).min() > 0.0
+        if blocks == 1:
+            for unit, column in zip(np.eye(n), operator.T):
+                out = np.empty(n)
+                vcycle(levels, unit, out, np.empty(total), np.empty(total), np.empty(total))
+                assert np.array_equal(out, column)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_the_parallel_product_is_the_factored_product_to_the_bit(seed):
+    """The parallel CG applies M = T^T (U^T U + V + d) T + e by gathering U^T in U's row
+    order: the serial product's sums, to the bit, U's row groups and repeated columns too."""
+    from particleflow.core.sparse import FactoredMatrix
+    from particleflow.models.linear_solver.parallel_cycle import parallel_product
+
+    rng = np.random.default_rng(seed)
+    n, groups = 40, 30
+    indptr, indices, data = [0], [], []
+    for _ in range(groups):
+        pattern = np.flatnonzero(rng.random(n) < 0.2)
+        pattern = np.concatenate([pattern, rng.choice(n, 2)])
+        for _ in range(2):
+            indices.extend(pattern)
+            data.extend(rng.normal(size=pattern.size))
+            indptr.append(len(indices))
+    gram = sp.csr_matrix((np.asarray(data), np.asarray(indices, dtype=np.int32),
+                          np.asarray(indptr, dtype=np.int32)), shape=(2 * groups, n))
+    rest = sp.random(n, n, density=0.1, format="csr", random_state=rng)
+    levels = flatten(_built(poisson(8)))
+    x = rng.normal(size=n)
+    transfer = (sp.random(n, n - 5, density=0.05, format="csr", random_state=rng)
+                + sp.eye(n, n - 5)).tocsr()
+    for block in (1, 2):
+        matrix = FactoredMatrix(gram, rest, rng.random(n), gram_block=block)
+        for m, vector in ((matrix, x), (matrix.reduced(transfer), x[:n - 5])):
+            m.add_diagonal(rng.random(m.shape[0]))
+            for blocks in (1, 3):
+                assert np.array_equal(parallel_product(m, vector, levels, blocks),
+                                      m.product(vector))

@@ -63,22 +63,27 @@ def _inner_product(block, g_indptr, g_indices, g_data, r_indptr, r_indices, r_da
                 y[g_indices[k]] += g_data[k + 2 * width] * s2
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, parallel=True)
 def _blocked(indptr, indices, block):
     """Whether the rows come in groups of ``block`` with one column pattern."""
     rows = indptr.size - 1
     if rows % block:
         return False
-    for first in range(0, rows, block):
+    groups = rows // block
+    wrong = np.zeros(groups, dtype=np.bool_)
+    for g in nb.prange(groups):
+        first = g * block
         width = indptr[first + 1] - indptr[first]
         for b in range(1, block):
             if indptr[first + b + 1] - indptr[first + b] != width:
-                return False
+                wrong[g] = True
+                break
             offset = indptr[first + b] - indptr[first]
             for k in range(indptr[first], indptr[first + 1]):
                 if indices[k + offset] != indices[k]:
-                    return False
-    return True
+                    wrong[g] = True
+                    break
+    return not wrong.any()
 
 
 @nb.njit(cache=True)
@@ -121,12 +126,13 @@ def _root(parent, a):
 
 
 @nb.njit(cache=True)
-def _unanchored(g_indptr, g_indices, r_indptr, r_indices, anchored):
+def _unanchored(block, g_indptr, g_indices, r_indptr, r_indices, anchored):
     """Rows that no chain of couplings (a row of U couples all its columns, an entry of V its
-    row and column) links to an ``anchored`` row: union-find over both."""
+    row and column) links to an ``anchored`` row: union-find over both. Rows of U in groups
+    of ``block`` with one pattern couple the same columns: one row of each group is read."""
     n = anchored.size
     parent = np.arange(n)
-    for row in range(g_indptr.size - 1):
+    for row in range(0, g_indptr.size - 1, block):
         if g_indptr[row + 1] > g_indptr[row]:
             first = _root(parent, g_indices[g_indptr[row]])
             for k in range(g_indptr[row] + 1, g_indptr[row + 1]):
@@ -325,8 +331,8 @@ class FactoredMatrix:
         """Rows that no chain of couplings links to an ``anchored`` row."""
         if self.transfer is not None:
             return FactoredMatrix(None, self.tocsr()).unanchored(anchored)
-        _, _, _, _, _, g_indptr, g_indices, _, r_indptr, r_indices, _, _, _ = self.arrays()
-        return _unanchored(g_indptr, g_indices, r_indptr, r_indices,
+        _, block, _, _, _, g_indptr, g_indices, _, r_indptr, r_indices, _, _, _ = self.arrays()
+        return _unanchored(block, g_indptr, g_indices, r_indptr, r_indices,
                            np.asarray(anchored, dtype=np.bool_))
 
     def reduced(self, transfer) -> "FactoredMatrix":
@@ -335,9 +341,11 @@ class FactoredMatrix:
         if self.transfer is not None:  # not met in the pressure stage: formed, then reduced
             return FactoredMatrix(None, self.tocsr()).reduced(transfer)
         if self.gram is not None:
-            return FactoredMatrix(self.gram, self.rest, self.diagonal_part, transfer,
-                                  surrogate_scale=self.surrogate_scale,
-                                  gram_diagonal=self._gram_diagonal, gram_block=self.gram_block)
+            out = FactoredMatrix(self.gram, self.rest, self.diagonal_part, transfer,
+                                 surrogate_scale=self.surrogate_scale,
+                                 gram_diagonal=self._gram_diagonal)
+            out.gram_block = self.gram_block  # the same U, checked when this was made
+            return out
         rest = self.rest
         if np.any(self.diagonal_part):
             rest = (rest + sp.diags(self.diagonal_part)).tocsr()
