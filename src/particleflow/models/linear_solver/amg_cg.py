@@ -9,7 +9,6 @@ import pyamg
 from ...core.interfaces import LinearSolver, SolveInfo
 from ...core.params import Param
 from ...core.sparse import FactoredMatrix, assembled, filtered
-from .parallel_cycle import parallel_vcycle_cg
 from .vcycle import flatten, vcycle_cg
 
 
@@ -143,10 +142,6 @@ class AmgCG(LinearSolver):
                                 "diagonal), the sparse surrogate a PPE offers (the exact "
                                 "projection's Laplacian PPE), or the PPE matrix itself", kind=str,
                                 choices=("surrogate", "matrix", "filtered")),
-        "smoother_blocks": Param(1, "with cycle = compiled: 1 smooths the finest level by "
-                                 "Gauss-Seidel (serial); more splits its rows into that many "
-                                 "ranges smoothed side by side (hybrid Gauss-Seidel, in "
-                                 "parallel; parallel_cycle.py)", kind=int, low=1, high=256),
         "filter_threshold": Param(0.02, "with hierarchy_from = filtered: couplings weaker than "
                                   "this times sqrt(a_ii a_jj) are lumped into the diagonal",
                                   low=0.0, high=1.0),
@@ -246,15 +241,13 @@ class AmgCG(LinearSolver):
         if self.hierarchy_from == "filtered" and not residual <= 10.0 * self.tolerance:
             # lumping negative couplings into the diagonal can cost the filtered matrix its
             # definiteness, and the V-cycle its use as a CG preconditioner: this solve and the
-            # hierarchy fall back to the Laplacian surrogate (or the matrix itself), and
-            # this solve to the serial smoother (the hybrid one's couplings between its
-            # ranges could cost it its definiteness too)
+            # hierarchy fall back to the Laplacian surrogate (or the matrix itself)
             self.fallbacks += 1
             self._build(self._source(matrix, "surrogate"))
             if self.track_diagonal:
                 self._track_diagonal(matrix)
             rebuilt = True
-            x, fresh = self._cg(matrix, rhs, x0, serial=True)
+            x, fresh = self._cg(matrix, rhs, x0)
             iterations += fresh
             residual = _relative_residual(matrix, rhs, x)
         else:
@@ -303,12 +296,9 @@ class AmgCG(LinearSolver):
             return self._age * iterations > self.rebuild_cost + self._cycle_iterations
         return iterations > self.regrow_ratio * self._fresh_iterations
 
-    def _cg(self, matrix, rhs, x0, serial=False):
+    def _cg(self, matrix, rhs, x0):
         if self.cycle == "compiled":
             x = np.array(x0, dtype=np.float64)
-            if self.smoother_blocks > 1 and not serial:
-                return x, parallel_vcycle_cg(matrix, rhs, x, self._levels, self.tolerance,
-                                             self.max_iterations, self.smoother_blocks)
             return x, vcycle_cg(matrix, rhs, x, self._levels, self.tolerance,
                                 self.max_iterations)
         residuals = []
