@@ -5,7 +5,9 @@ arrays it acts on. The bundles (core/bundles.py):
 
 - :class:`Neighbourhood` for the operators (gradient, Laplacian, divergence): the positions
   ``position`` (N, D) float64, the ``neighbors`` (a :class:`~particleflow.core.neighbors.Neighbors`,
-  CSR lists holding every particle within the search radius), the radius of influence ``re`` in
+  CSR lists holding every particle within ``re``, and maybe more: the simulation hands out lists
+  cut to ``re`` where it has them, so a loop must skip the pairs at r >= re itself, by the
+  templates' test ``squared_distance(...) < re * re``), the radius of influence ``re`` in
   metres, the reference number density ``n0`` at ``re``, the ``kernel`` whose compiled
   ``weight`` the loops call, and the Laplacian's ``lam`` (eq. 6);
 - :class:`SourceInputs` (PPE source), :class:`SurfaceInputs` (free surface),

@@ -21,7 +21,10 @@ Rules for a pair body (a plugin's too):
 - its arguments are the ones the template passes (below), arrays indexed by particle, and it
   returns one float; it allocates nothing and calls no Python;
 - ``weight`` is ``w(r_ij, re)`` of the bound kernel; only pairs within ``re`` whose j is in
-  ``include`` reach the body, and only rows in ``target`` are computed (others are 0).
+  ``include`` reach the body, and only rows in ``target`` are computed (others are 0);
+- a loop of one's own (not a template) skips the pairs at r >= re by the templates' own test,
+  ``squared_distance(position, i, j) < re * re``: the lists it is given may be the search's or
+  cut to ``re`` (``Neighbors.within``), and only that test makes both give the same sums.
 
 The templates:
 

@@ -119,8 +119,9 @@ class Simulation:
         # the lists cut to the use's radius where the positions are the search's (bit-equal
         # sums, fewer pairs: core/neighbors.py, Neighbors.within)
         re = self.settings.radii[radius]
-        return Neighbourhood(self.state.position,
-                             self.neighbors.within(re, self.state.position), re,
+        lists = (None if self.neighbors is None  # before the first search
+                 else self.neighbors.within(re, self.state.position))
+        return Neighbourhood(self.state.position, lists, re,
                              self.n0[density], self.kernel,
                              self.lam if use == "laplacian" else float("nan"),
                              None if use == "laplacian" else self.state.renormalisation)
