@@ -44,7 +44,7 @@ def test_the_shorter_radius_lists_are_the_close_pairs_of_it(points, radius, shar
     pile = np.repeat(points[:1], crowd, axis=0) + 1e-4 * np.arange(crowd)[:, None]
     points = np.concatenate([points, pile])
     inner = radius * share
-    searched = find_neighbors(points, radius, [inner])
+    searched = find_neighbors(points, radius, inner)
     cut = find_neighbors(points, radius).within(inner, points.copy())
     kept = searched.within(inner, points)
     assert kept.radius == inner and cut.radius == inner

@@ -207,6 +207,11 @@ def test_exact_projection_matrix_is_the_normal_matrix_of_the_gradient():
     summed = np.bincount(factored.gram.indices, weights=factored.gram.data**2,
                          minlength=factored.shape[0])
     assert np.array_equal(factored.gram_diagonal(), summed)
+    # its rows come in one group per particle with one column pattern, as the product assumes
+    # without checking each step
+    from particleflow.core.sparse import _blocked
+    assert factored.gram_block == sim.state.dimensions
+    assert _blocked(factored.gram.indptr, factored.gram.indices, factored.gram_block)
 
 
 def test_the_exact_projection_corrects_with_the_rows_of_its_own_step_only():

@@ -106,7 +106,7 @@ def test_amg_cg_cycles_agree_through_the_component(sweeps):
 def test_the_sweep_from_zero_is_the_full_sweep_to_the_bit(seed):
     """The pre-smoother starts from x = 0 and reads only the columns below each row; rows
     need not be sorted (pyamg's Galerkin products leave them unsorted)."""
-    from particleflow.models.linear_solver.vcycle import _forward_from_zero, _gauss_seidel
+    from particleflow.models.linear_solver.vcycle import _gauss_seidel
 
     rng = np.random.default_rng(seed)
     n = 200
@@ -124,6 +124,6 @@ def test_the_sweep_from_zero_is_the_full_sweep_to_the_bit(seed):
     start = np.uint64(0)
     _gauss_seidel(indptr, indices, matrix.data, start, start, full, b, start, start,
                   np.uint64(n), True)
-    _forward_from_zero(indptr, indices, matrix.data, start, start, zero, b, start, start,
-                       np.uint64(n))
+    _gauss_seidel(indptr, indices, matrix.data, start, start, zero, b, start, start,
+                  np.uint64(n), True, True)
     assert np.array_equal(full, zero)

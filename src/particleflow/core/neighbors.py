@@ -207,17 +207,15 @@ def _search(position, radius, inner, cell_size, reach, low, counts, start, order
     return indptr, indices, inner_indptr, inner_indices, longest
 
 
-def find_neighbors(position: np.ndarray, radius: float, inner=()) -> Neighbors:
+def find_neighbors(position: np.ndarray, radius: float, inner: float = 0.0) -> Neighbors:
     """All pairs closer than ``radius`` (metres), as sorted CSR lists; with ``inner``, a
-    smaller radius, also those closer than it, kept as :meth:`Neighbors.within` of it."""
+    smaller radius (0: none), also those closer than it, kept as :meth:`Neighbors.within` of
+    it."""
     if not np.all(np.isfinite(position)):
         raise ValueError("positions contain non-finite values")
     if position.shape[0] >= 2**31:
         raise ValueError(f"{position.shape[0]} particles: the lists hold indices below 2^31")
-    inner = sorted({float(r) for r in inner if 0.0 < r < radius})
-    if len(inner) > 1:
-        raise ValueError(f"one inner radius at most, not {inner}")
-    cut = inner[0] if inner else 0.0
+    cut = float(inner) if 0.0 < inner < radius else 0.0
     dim = position.shape[1]
     cell_size = radius / REACH
     low, counts, start, order = _bin(position, cell_size)
@@ -239,6 +237,6 @@ def find_neighbors(position: np.ndarray, radius: float, inner=()) -> Neighbors:
     indptr, indices, inner_indptr, inner_indices, _ = found
     copy = position.copy()
     neighbors = Neighbors(indptr, indices, radius, copy)
-    if inner:
+    if cut:
         neighbors._within[cut] = Neighbors(inner_indptr, inner_indices, cut, copy)
     return neighbors

@@ -63,27 +63,22 @@ def _inner_product(block, g_indptr, g_indices, g_data, r_indptr, r_indices, r_da
                 y[g_indices[k]] += g_data[k + 2 * width] * s2
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True)
 def _blocked(indptr, indices, block):
     """Whether the rows come in groups of ``block`` with one column pattern."""
     rows = indptr.size - 1
     if rows % block:
         return False
-    groups = rows // block
-    wrong = np.zeros(groups, dtype=np.bool_)
-    for g in nb.prange(groups):
-        first = g * block
+    for first in range(0, rows, block):
         width = indptr[first + 1] - indptr[first]
         for b in range(1, block):
             if indptr[first + b + 1] - indptr[first + b] != width:
-                wrong[g] = True
-                break
+                return False
             offset = indptr[first + b] - indptr[first]
             for k in range(indptr[first], indptr[first + 1]):
                 if indices[k + offset] != indices[k]:
-                    wrong[g] = True
-                    break
-    return not wrong.any()
+                    return False
+    return True
 
 
 @nb.njit(cache=True)
@@ -176,7 +171,7 @@ class FactoredMatrix:
     built from M, whose Gram part couples every pair within twice the gradient's reach."""
 
     def __init__(self, gram, rest, diagonal_part=None, transfer=None, outer_diagonal=None,
-                 surrogate_scale=None, gram_diagonal=None, gram_block=1):
+                 surrogate_scale=None, gram_diagonal=None, gram_block=1, check_block=True):
         self.surrogate_scale = None if surrogate_scale is None else float(surrogate_scale)
         self.rest = sp.csr_matrix(rest)
         n = self.rest.shape[0]
@@ -186,11 +181,13 @@ class FactoredMatrix:
                 raise ValueError(f"U has {gram.shape[1]} columns, V {n}")
         self.gram = gram
         # rows of U in groups of one column pattern (a particle's gradient components): the
-        # product reads each group's columns once (checked: a wrong claim would be wrong sums)
+        # product reads each group's columns once. Checked (a wrong claim would be wrong sums)
+        # unless the caller's loop makes the groups by construction (``check_block=False``:
+        # the exact projection's Gram rows, whose test checks them; a reduction of this U)
         self.gram_block = int(gram_block)
         if self.gram_block != 1:
-            if gram is None or self.gram_block not in (2, 3) or not _blocked(
-                    gram.indptr, gram.indices, self.gram_block):
+            if gram is None or self.gram_block not in (2, 3) or (check_block and not _blocked(
+                    gram.indptr, gram.indices, self.gram_block)):
                 raise ValueError(f"U's rows are not in groups of {gram_block} with one column "
                                  "pattern")
         # U^T U's diagonal, the squared column sums of U: given by the loop that built U (which
@@ -341,11 +338,10 @@ class FactoredMatrix:
         if self.transfer is not None:  # not met in the pressure stage: formed, then reduced
             return FactoredMatrix(None, self.tocsr()).reduced(transfer)
         if self.gram is not None:
-            out = FactoredMatrix(self.gram, self.rest, self.diagonal_part, transfer,
-                                 surrogate_scale=self.surrogate_scale,
-                                 gram_diagonal=self._gram_diagonal)
-            out.gram_block = self.gram_block  # the same U, checked when this was made
-            return out
+            return FactoredMatrix(self.gram, self.rest, self.diagonal_part, transfer,
+                                  surrogate_scale=self.surrogate_scale,
+                                  gram_diagonal=self._gram_diagonal, gram_block=self.gram_block,
+                                  check_block=False)
         rest = self.rest
         if np.any(self.diagonal_part):
             rest = (rest + sp.diags(self.diagonal_part)).tocsr()

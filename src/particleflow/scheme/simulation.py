@@ -80,9 +80,9 @@ class Simulation:
         # the shorter radii's lists come with the search (Neighbors.within): 2.1 l0 loops
         # then skip no pairs of the 2.8 l0 lists
         radius = self.settings.search_radius
-        shorter = [r for r in self.settings.radii.values() if r < radius]
+        shorter = {r for r in self.settings.radii.values() if r < radius}
         neighbors = find_neighbors(state.position, radius,
-                                   [max(shorter)] if len(set(shorter)) == 1 else ())
+                                   shorter.pop() if len(shorter) == 1 else 0.0)
         normal = self.plate_normal(state.time + self.settings.dt) if state.face.any() else None
         self.neighbors, self.hidden_neighbors = split_by_faces(
             neighbors, state.position, state.kind, state.face, state.face_offset, normal)

@@ -95,8 +95,12 @@ def flatten(hierarchy, symmetric_sweeps: bool = True) -> FlatLevels:
 
 @nb.njit(cache=True)
 def _gauss_seidel(indptr, indices, data, pointer_start, entry_start, x, b, x_start, b_start, n,
-                  forward):
-    """One Gauss-Seidel sweep on level rows 0..n-1, in place (all indices unsigned)."""
+                  forward, from_zero=False):
+    """One Gauss-Seidel sweep on level rows 0..n-1, in place (all indices unsigned).
+
+    ``from_zero`` (a forward sweep from x = 0, the pre-smoother's): the columns above each
+    row still hold zeros, so only those below it are read (their products would subtract
+    zeros; the rows need not be sorted): half the loads and products, the same sums."""
     one = np.uint64(1)
     for step in range(n):
         row = step if forward else n - one - step
@@ -108,30 +112,8 @@ def _gauss_seidel(indptr, indices, data, pointer_start, entry_start, x, b, x_sta
             col = indices[k]
             if col == row:
                 diagonal = data[k]
-            else:
+            elif not from_zero or col < row:
                 total -= data[k] * x[x_start + col]
-        if diagonal != 0.0:
-            x[x_start + row] = total / diagonal
-
-
-@nb.njit(cache=True)
-def _forward_from_zero(indptr, indices, data, pointer_start, entry_start, x, b, x_start,
-                       b_start, n):
-    """The forward sweep of :func:`_gauss_seidel` from x = 0: the columns above the row still
-    hold zeros, so only those below it are read (their products would subtract zeros; the
-    rows need not be sorted). Half the sweep's loads and products, the same sums."""
-    one = np.uint64(1)
-    for row in range(n):
-        begin = entry_start + indptr[pointer_start + row]
-        end = entry_start + indptr[pointer_start + row + one]
-        total = b[b_start + row]
-        diagonal = 0.0
-        for k in range(begin, end):
-            col = indices[k]
-            if col < row:
-                total -= data[k] * x[x_start + col]
-            elif col == row:
-                diagonal = data[k]
         if diagonal != 0.0:
             x[x_start + row] = total / diagonal
 
@@ -166,8 +148,8 @@ def vcycle(levels, rhs, out, x, b, work):
         pa, ea = levels.a_pointer_offset[lvl], levels.a_offset[lvl]
         for i in range(n):
             x[v + i] = 0.0
-        _forward_from_zero(levels.a_indptr, levels.a_indices, levels.a_data, pa, ea, x, b, v, v,
-                           n)
+        _gauss_seidel(levels.a_indptr, levels.a_indices, levels.a_data, pa, ea, x, b, v, v, n,
+                      True, True)
         if levels.symmetric_sweeps:
             _gauss_seidel(levels.a_indptr, levels.a_indices, levels.a_data, pa, ea, x, b, v, v,
                           n, False)

@@ -188,7 +188,10 @@ class ExactProjection(Projection):
         self._offset = (self._key(sim), offset)
         return FactoredMatrix(gram, rest, diagonal, surrogate_scale=surrogate_scale,
                               gram_diagonal=gram_square,
-                              gram_block=vector.shape[1] if gram is not None else 1), anchored
+                              # gram_rows_loop writes a particle's D rows from one pass over
+                              # the same entries: the groups hold by construction
+                              gram_block=vector.shape[1] if gram is not None else 1,
+                              check_block=False), anchored
 
     def _mirrored_share(self) -> float:
         """How much of the images' reflected velocity the divergence takes: all of it but the
