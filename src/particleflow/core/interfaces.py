@@ -159,6 +159,12 @@ class FreeSurface(Component):
         strikes"). The pressure stage takes it over the flags for those particles."""
         return None
 
+    #: what a band row is pulled to: ``"zero"`` (P = 0) or ``"surface"`` (the value the
+    #: surface-pressure model's extrapolation gives the particle as a surface particle, so
+    #: that at share 1 the row is the surface's own condition; P = 0 where that model has
+    #: none). A model with a band may make it a parameter of the same name.
+    band_target = "zero"
+
 
 class SurfacePressure(Component):
     """The pressure the free-surface particles take in the PPE.

@@ -265,6 +265,13 @@ class FactoredMatrix:
                                               minlength=self.rest.shape[0])
         return self._gram_diagonal
 
+    def add_rest(self, matrix) -> None:
+        """V += ``matrix`` (CSR, V's shape), on a matrix not yet composed with a transfer."""
+        if self.transfer is not None:
+            raise ValueError("add_rest on a composed matrix: add before the reduction")
+        self.rest = (self.rest + sp.csr_matrix(matrix)).tocsr()
+        self._assembled = None
+
     def add_diagonal(self, values) -> None:
         if self.transfer is None:
             self.diagonal_part = self.diagonal_part + values

@@ -181,6 +181,30 @@ def _band_pull(matrix, share, rows):
     return np.where(rows, matrix.diagonal() * pull, 0.0)
 
 
+def _band_target(sim, band, fluid_surface, dirichlet):
+    """R with (R P)_i = P_i - t_i on a band row, t_i what the surface-pressure model
+    extrapolates for particle i as a surface particle (the free-surface model's
+    ``band_target = "surface"``), or None: the band is pulled to P = 0. The band's and the
+    surface's particles are left out of every target, so t holds only rows beneath both."""
+    if getattr(sim.free_surface, "band_target", "zero") != "surface":
+        return None
+    extrapolated = sim.surface_pressure.extrapolation(sim, (fluid_surface | band) & ~dirichlet,
+                                                      dirichlet)
+    if extrapolated is None:
+        return None
+    return (sp.identity(extrapolated.shape[0], format="csr") - extrapolated).tocsr()
+
+
+def _pull_to(target, pull):
+    """R^T diag(pull) R over the pulled rows: the energy pull_i (P_i - t_i)^2 / 2 of each,
+    symmetric positive semi-definite. As pull_i grows the solution tends to the PPE's
+    minimum under P_i = t_i, which is what the surface's Galerkin reduction solves: a band
+    row then passes continuously from its divergence condition to the surface's."""
+    pulled = np.flatnonzero(pull > 0.0)
+    rows = target[pulled]
+    return (rows.T @ sp.diags(pull[pulled]) @ rows).tocsr()
+
+
 def pressure(sim) -> None:
     """Assemble and solve the PPE (eq. 7) for P^{n+1} over the pressure-carrying particles.
 
@@ -230,7 +254,12 @@ def pressure(sim) -> None:
     if offset is not None:
         rhs += np.where(free, offset, 0.0)
     if band is not None:
-        matrix.add_diagonal(_band_pull(matrix, sim.surface_share[rows], free & band[rows]))
+        pull = _band_pull(matrix, sim.surface_share[rows], free & band[rows])
+        target = _band_target(sim, band, fluid_surface, dirichlet)
+        if target is None:
+            matrix.add_diagonal(pull)
+        else:
+            matrix.add_rest(_pull_to(target, pull))
     if s.compressibility > 0.0:
         shift = s.density * s.compressibility / s.dt**2
         if matrix.gram is None:  # the shift where the entries are, as before the factoring

@@ -30,6 +30,11 @@ class CombinedSurface(FreeSurface):
                                "Dirichlet or free as its flag says) or 'soft' (free, pulled "
                                "to P = 0 by a share that grows from 0 at beta_high to 1 at "
                                "beta_low)", kind=str, choices=("flags", "soft")),
+        "band_target": Param("zero", "with band = soft: what a band row is pulled to, P = 0 "
+                                     "or 'surface', the value the surface-pressure model "
+                                     "extrapolates for it as a surface particle (at share 1 "
+                                     "the row is then the surface's condition)", kind=str,
+                             choices=("zero", "surface")),
     }
 
     def setup(self):
