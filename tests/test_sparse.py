@@ -185,3 +185,26 @@ def test_rows_in_groups_of_one_pattern_apply_to_the_bit(seed, density, block, re
             FactoredMatrix(broken, rest, diagonal, gram_block=block)
     with pytest.raises(ValueError, match="groups"):
         FactoredMatrix(gram[:-1], rest, diagonal, gram_block=block)
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 10_000), density=st.floats(0.05, 0.5), block=st.sampled_from([1, 2]))
+def test_the_gram_factors_own_products_are_scipys_to_the_bit(seed, density, block):
+    """The exact projection's right-hand side takes U^T h and U^T U x from U alone (a
+    factored matrix with an empty V): scipy's ``gram.T @ h`` and ``gram.T @ (gram @ x)``,
+    sum for sum (a zero's sign aside, which == does not see)."""
+    rng = np.random.default_rng(seed)
+    n, groups = 25, 12
+    indptr, indices, data = [0], [], []
+    for _ in range(groups):
+        pattern = np.flatnonzero(rng.random(n) < density)
+        for _ in range(block):
+            indices.extend(pattern)
+            data.extend(rng.normal(size=pattern.size))
+            indptr.append(len(indices))
+    gram = sp.csr_matrix((np.asarray(data), np.asarray(indices, dtype=np.int32),
+                          np.asarray(indptr, dtype=np.int32)), shape=(groups * block, n))
+    alone = FactoredMatrix(gram, sp.csr_matrix((n, n)), gram_block=block)
+    values, x = rng.normal(size=gram.shape[0]), rng.normal(size=n)
+    assert np.array_equal(alone.gram_transposed(values), gram.T @ values)
+    assert np.array_equal(alone.product(x), gram.T @ (gram @ x))

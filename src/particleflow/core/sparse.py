@@ -113,6 +113,16 @@ def factored_product(composed, block, t_indptr, t_indices, t_data, g_indptr, g_i
 
 
 @nb.njit(cache=True)
+def _transposed_product(indptr, indices, data, values, y):
+    """y += U^T values: each row's entries scattered in turn, the sums of scipy's product
+    with U.T (a CSC matrix) to the bit, without its conversion."""
+    for row in range(indptr.size - 1):
+        value = values[row]
+        for k in range(indptr[row], indptr[row + 1]):
+            y[indices[k]] += data[k] * value
+
+
+@nb.njit(cache=True)
 def _root(parent, a):
     while parent[a] != a:
         parent[a] = parent[parent[a]]
@@ -309,6 +319,15 @@ class FactoredMatrix:
             return None
         return FactoredMatrix(None, self.rest * self.surrogate_scale, self.diagonal_part,
                               self.transfer, self.outer_diagonal).tocsr()
+
+    def gram_transposed(self, values) -> np.ndarray:
+        """U^T ``values`` (one value per row of U) by a compiled scatter: ``gram.T @ values``
+        to the bit."""
+        _, _, _, _, _, g_indptr, g_indices, g_data, *_ = self.arrays()
+        y = np.zeros(self.rest.shape[0])
+        _transposed_product(g_indptr, g_indices, g_data,
+                            np.ascontiguousarray(values, dtype=np.float64), y)
+        return y
 
     def product(self, x) -> np.ndarray:
         """M x by the compiled loop the CG applies M with (``@``'s sums to round-off, without

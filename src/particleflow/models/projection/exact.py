@@ -152,6 +152,10 @@ class ExactProjection(Projection):
             np.sqrt(1.0 - self.stabilisation))
         size = rows.size
         gram = sp.csr_matrix((data, indices, indptr), shape=(indptr.size - 1, size))
+        # U alone, for the right-hand side's products with it (U^T U x in one pass over U,
+        # a particle's rows at a time: scipy's two products' sums up to the sign of a zero)
+        gram_only = FactoredMatrix(gram, sp.csr_matrix((size, size)), gram_block=vector.shape[1],
+                                   check_block=False)
         offset = None
         increment = self.blend == "increment" and 0.0 < self.stabilisation < 1.0
         if extra is not None and self.stabilisation < 1.0:
@@ -160,7 +164,7 @@ class ExactProjection(Projection):
             owns = np.diff(start) > 0
             share = 1.0 / np.sqrt(1.0 - self.stabilisation) if increment else np.sqrt(
                 1.0 - self.stabilisation)
-            offset = -share * (gram.T @ extra.head[owns].ravel())
+            offset = -share * gram_only.gram_transposed(extra.head[owns].ravel())
         scale = float(column_square[~boundary].mean()) if (~boundary).any() else 1.0
         diagonal = np.where(boundary, (1.0 - self.stabilisation) * scale, 0.0)
         if self.stabilisation > 0.0:
@@ -175,7 +179,7 @@ class ExactProjection(Projection):
                 # the pressure may change, and a steady pressure is the exact projection's
                 last = np.where(boundary, 0.0, sim.state.ppe_pressure[rows])
                 lag = rest @ last - self.stabilisation / (1.0 - self.stabilisation) * (
-                    gram.T @ (gram @ last))
+                    gram_only.product(last))
                 offset = lag if offset is None else offset + lag
             anchored |= laplacian_anchored
         else:
