@@ -57,6 +57,37 @@ def test_the_shorter_radius_lists_are_the_close_pairs_of_it(points, radius, shar
     assert searched.within(inner, moved) is searched
 
 
+@settings(max_examples=40, deadline=None)
+@given(points=arrays(np.float64, st.tuples(st.integers(2, 120), st.sampled_from([2, 3])),
+                     elements=st.floats(-1.0, 1.0)),
+       radius=st.floats(0.05, 0.8), share=st.floats(0.1, 0.9), margin=st.floats(0.0, 0.1),
+       move=st.floats(0.0, 3.0), seed=st.integers(0, 1000))
+def test_inner_lists_with_a_margin_serve_loops_after_small_moves(points, radius, share,
+                                                                 margin, move, seed):
+    """Lists kept at r (1 + m) hold every pair closer than r after each particle moved by at
+    most d, as long as r + 2 d stays within r (1 + m): within() hands them out then, in the
+    lists' order, and the whole lists beyond."""
+    inner = radius * share
+    searched = find_neighbors(points, radius, inner * (1.0 + margin))
+    rng = np.random.default_rng(seed)
+    step = rng.normal(size=points.shape)
+    step *= (move * inner * margin / 2.0) / np.maximum(
+        np.sqrt((step * step).sum(axis=1)), 1e-300)[:, None]
+    moved = points + step
+    largest = np.sqrt(((moved - points) ** 2).sum(axis=1)).max()  # as rounded
+    lists = searched.within(inner, moved)
+    fits = (inner + 2.0 * largest) * (1.0 + 1e-9) <= inner * (1.0 + margin)
+    assert (lists is not searched) == (fits and margin > 0.0) or largest == 0.0
+    for i, want in enumerate(brute_force(moved, inner)):
+        got = lists.of(i)
+        assert np.isin(want, got).all(), i  # every close pair is there
+        full = searched.of(i)
+        assert np.array_equal(got, full[np.isin(full, got)]), i  # in the lists' order
+    broken = moved.copy()
+    broken[0, 0] = np.nan
+    assert searched.within(inner, broken) is searched
+
+
 def test_a_loop_over_the_cut_lists_gives_the_same_sums_to_the_bit():
     from particleflow.core.loops import number_density
     from particleflow.testing import REGISTRY
@@ -72,3 +103,34 @@ def test_a_loop_over_the_cut_lists_gives_the_same_sums_to_the_bit():
     full._within.clear()
     full.position = None  # as after a restart: the whole lists are used
     assert np.array_equal(number_density(points, full, 2.1 * spacing, kernel), plain)
+    # and over lists kept with a margin, after the particles moved within it
+    margined = find_neighbors(points, 2.8 * spacing, 2.1 * spacing * 1.03)
+    moved = points + 0.01 * spacing * rng.uniform(-1.0, 1.0, size=points.shape)
+    assert margined.within(2.1 * spacing, moved) is not margined
+    full = find_neighbors(points, 2.8 * spacing)
+    full.position = None
+    assert np.array_equal(number_density(moved, margined, 2.1 * spacing, kernel),
+                          number_density(moved, full, 2.1 * spacing, kernel))
+
+
+def test_the_collision_over_the_kept_lists_moves_as_over_the_whole_lists():
+    from particleflow.core.bundles import CollisionInputs
+    from particleflow.core.state import FLUID, WALL
+    from particleflow.models.collision.koshizuka import KoshizukaCollision
+
+    rng = np.random.default_rng(11)
+    spacing = 0.01
+    grid = np.stack(np.meshgrid(np.arange(30), np.arange(20)), axis=-1).reshape(-1, 2)
+    points = spacing * (grid + 0.3 * rng.normal(size=grid.shape))  # many pairs under 0.8 l0
+    velocity = rng.normal(size=points.shape)
+    kind = np.where(grid[:, 1] < 2, WALL, FLUID).astype(np.int8)
+    results = []
+    for inner in (2.1 * spacing * 1.03, 0.0):
+        neighbors = find_neighbors(points, 2.8 * spacing, inner)
+        position, moved = points.copy(), velocity.copy()
+        KoshizukaCollision().apply(CollisionInputs(position, moved, kind, neighbors, 1e-4,
+                                                   spacing))
+        results.append((position, moved))
+    assert not np.array_equal(results[0][1], velocity)  # pairs did collide
+    assert np.array_equal(results[0][0], results[1][0])
+    assert np.array_equal(results[0][1], results[1][1])

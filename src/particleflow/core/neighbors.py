@@ -39,25 +39,55 @@ class Neighbors:
         return self.indices[self.indptr[i]:self.indptr[i + 1]]
 
     def within(self, radius: float, position: np.ndarray) -> "Neighbors":
-        """The lists cut to the pairs closer than ``radius`` at ``position``, in the same
-        order, where ``position`` is the one the lists were found at; else these lists.
+        """Lists that hold every pair closer than ``radius`` at ``position``, in these lists'
+        order, and fewer others: a kept cut (the search's inner lists) whose radius reaches
+        ``radius`` plus twice the largest move since the search; where the positions are
+        the search's and no kept cut does, the lists cut to ``radius`` (kept); else these
+        lists.
 
         Every pair loop skips the pairs at r >= re by the same test (``squared_distance(...)
         < re * re``), so a loop with cut-off re reaches the same pairs in the same order in
-        either list: the same sums to the bit, minus the pairs it would skip (a 2.1 l0 loop
+        any such list: the same sums to the bit, minus the pairs it would skip (a 2.1 l0 loop
         skipped nearly half of the 2.8 l0 lists, at a mispredicted branch each). Positions
-        move between searches (the next step's explicit stage uses these lists): then the
-        whole lists, which still hold every pair the loop needs."""
+        move between searches (a collision moves a few particles; the next step's explicit
+        stage uses these lists): a pair closer than re now was closer than re + 2 d at the
+        search, d the largest move, so a cut that reaches that far still holds it."""
         if radius >= self.radius or self.position is None or (
-                position is not self.position and not np.array_equal(position, self.position)):
+                position.shape != self.position.shape):
+            return self
+        moved = _largest_move(position, self.position) if position is not self.position \
+            else 0.0
+        if not moved < self.radius:  # NaN positions, or moved past any cut's use
+            return self
+        # the move's reach, with room for the rounding of the loops' squared distances
+        reach = radius if moved == 0.0 else (radius + 2.0 * moved) * (1.0 + 1e-9)
+        kept = [key for key in self._within if key >= reach]
+        if kept:
+            return self._within[min(kept)]
+        if moved > 0.0:
             return self
         key = float(radius)
-        cut = self._within.get(key)
-        if cut is None:
-            indptr, indices = _cut(self.indptr, self.indices, self.position, key * key)
-            cut = Neighbors(indptr, indices, key, self.position)
-            self._within[key] = cut
+        indptr, indices = _cut(self.indptr, self.indices, self.position, key * key)
+        cut = Neighbors(indptr, indices, key, self.position)
+        self._within[key] = cut
         return cut
+
+
+@nb.njit(cache=True)
+def _largest_move(position, searched):
+    """The largest distance a particle lies from where the search found it (NaN where a
+    position is not finite)."""
+    largest = 0.0
+    for i in range(position.shape[0]):
+        total = 0.0
+        for d in range(position.shape[1]):
+            step = position[i, d] - searched[i, d]
+            total += step * step
+        if total != total:
+            return np.nan
+        if total > largest:
+            largest = total
+    return np.sqrt(largest)
 
 
 @nb.njit(cache=True, parallel=True)

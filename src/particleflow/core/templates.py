@@ -24,7 +24,9 @@ Rules for a pair body (a plugin's too):
   ``include`` reach the body, and only rows in ``target`` are computed (others are 0);
 - a loop of one's own (not a template) skips the pairs at r >= re by the templates' own test,
   ``squared_distance(position, i, j) < re * re``: the lists it is given may be the search's or
-  cut to ``re`` (``Neighbors.within``), and only that test makes both give the same sums.
+  cut to a radius at or beyond ``re`` (``Neighbors.within``: the search's inner lists, also
+  after particles moved a little since the search), and only that test makes them all give
+  the same sums.
 
 The templates:
 

@@ -16,6 +16,14 @@ from .settings import Settings
 from .stages import mps_stages
 from .threads import ThreadPolicy
 
+#: how far beyond the shorter radius the search's inner lists reach, as a share of it: loops
+#: at that radius keep taking them while no particle has moved more than half this reach
+#: since the search (a collision moves a few particles; the next step's explicit stage sees
+#: the correction's move too). At 4 mm in the violent stage the largest move was 0.03 l0,
+#: 0.003 l0 at the median: 3 % of 2.1 l0 keeps every call on the inner lists there, at 6 %
+#: more pairs in each; a larger move gets the whole lists (the same sums, more pairs)
+INNER_MARGIN = 0.03
+
 
 class Simulation:
     """Owns the algorithm's skeleton only: the physics lives in the components and the stages.
@@ -78,11 +86,14 @@ class Simulation:
 
         state = self.state
         # the shorter radii's lists come with the search (Neighbors.within): 2.1 l0 loops
-        # then skip no pairs of the 2.8 l0 lists
+        # then skip no pairs of the 2.8 l0 lists, up to a move of INNER_MARGIN / 2 of the
+        # radius after the search (a collision's, and until the next search the explicit
+        # stage's)
         radius = self.settings.search_radius
         shorter = {r for r in self.settings.radii.values() if r < radius}
         neighbors = find_neighbors(state.position, radius,
-                                   shorter.pop() if len(shorter) == 1 else 0.0)
+                                   min(shorter.pop() * (1.0 + INNER_MARGIN), radius)
+                                   if len(shorter) == 1 else 0.0)
         normal = self.plate_normal(state.time + self.settings.dt) if state.face.any() else None
         self.neighbors, self.hidden_neighbors = split_by_faces(
             neighbors, state.position, state.kind, state.face, state.face_offset, normal)

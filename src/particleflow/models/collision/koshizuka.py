@@ -39,7 +39,11 @@ class KoshizukaCollision(Collision):
     }
 
     def apply(self, inputs):
+        fluid_distance = self.distance_ratio * inputs.spacing
+        wall_distance = self.wall_distance_ratio * inputs.spacing
+        # the shortest kept lists that hold every pair this close (the same pairs in the same
+        # order: core/neighbors.py, Neighbors.within)
+        neighbors = inputs.neighbors.within(max(fluid_distance, wall_distance), inputs.position)
         specialise(approach_update, speed=inelastic_speed)(
-            inputs.position, inputs.velocity, inputs.kind == FLUID, inputs.neighbors.indptr,
-            inputs.neighbors.indices, self.distance_ratio * inputs.spacing,
-            self.wall_distance_ratio * inputs.spacing, self.restitution, inputs.dt)
+            inputs.position, inputs.velocity, inputs.kind == FLUID, neighbors.indptr,
+            neighbors.indices, fluid_distance, wall_distance, self.restitution, inputs.dt)
