@@ -273,3 +273,45 @@ def test_the_next_solve_starts_from_the_ppe_solution_before_the_clamp():
     start = raw[sim.pressure_particles]
     assert (start[free] < 0.0).any()
     assert np.array_equal(seen["x0"][free], start[free])
+
+
+def _gram_rows_in_order(start, column, vector, row_of, dirichlet, boundary, weight):
+    """The Gram loop's arrays the plain way, in Python: the reference its sums must equal to
+    the bit (a loop that sums in another order, as a parallel one would, fails; tried in the
+    twenty-fourth session: a parallel fill with the sums after it took 4.2 ms against the
+    serial loop's 3.4 at 4 mm, two threads)."""
+    nrows, dim = boundary.size, vector.shape[1]
+    column_square, gram_square = np.zeros(nrows), np.zeros(nrows)
+    anchored = boundary.copy()
+    indptr, indices, data = [0], [], []
+    for i in range(start.size - 1):
+        entries = range(start[i], start[i + 1])
+        if not entries:
+            continue
+        free = [e for e in entries if not dirichlet[column[e]]]
+        if len(free) < len(entries):
+            anchored[[row_of[column[e]] for e in free]] = True
+        for d in range(dim):
+            for e in free:
+                r = row_of[column[e]]
+                indices.append(r)
+                data.append(weight * vector[e, d])
+                column_square[r] += vector[e, d] * vector[e, d]
+                gram_square[r] += data[-1] * data[-1]
+            indptr.append(len(indices))
+    return (np.asarray(indptr), np.asarray(indices), np.asarray(data), column_square,
+            gram_square, anchored)
+
+
+def test_the_gram_loop_gives_the_plain_loops_arrays_to_the_bit():
+    from particleflow.models.projection.exact import gram_rows_loop
+
+    sim = _dam_break_before_pressure({"type": "exact"})
+    (start, column, vector), _ = sim.projection._gradient_rows(sim)
+    rows = sim.pressure_particles
+    dirichlet = sim.state.surface.copy()
+    assert dirichlet[rows].any() and not dirichlet[rows].all()
+    args = (start, column, vector, sim.pressure_row, dirichlet, dirichlet[rows],
+            np.sqrt(0.9))
+    for got, want in zip(gram_rows_loop(*args), _gram_rows_in_order(*args)):
+        assert np.array_equal(got, want)
