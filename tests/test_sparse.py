@@ -208,3 +208,19 @@ def test_the_gram_factors_own_products_are_scipys_to_the_bit(seed, density, bloc
     values, x = rng.normal(size=gram.shape[0]), rng.normal(size=n)
     assert np.array_equal(alone.gram_transposed(values), gram.T @ values)
     assert np.array_equal(alone.product(x), gram.T @ (gram @ x))
+
+
+def test_the_kept_diagonal_of_v_follows_its_changes():
+    factored, rng = _factored(7, 0.2)
+    first = factored.diagonal().copy()
+    assert np.array_equal(first, np.diag(_formed(factored)))
+    extra = sp.random(30, 30, density=0.1, format="csr", random_state=rng)
+    factored.add_rest(extra + extra.T)
+    assert np.allclose(factored.diagonal(), np.diag(_formed(factored)), rtol=0, atol=1e-12)
+    factored.rest.data += 1.0  # in place, as the quasi-compressible shift does
+    factored.rest_changed()
+    assert np.allclose(factored.diagonal(), np.diag(_formed(factored)), rtol=0, atol=1e-12)
+    transfer = (sp.random(30, 30, density=0.1, format="csr", random_state=rng)
+                + sp.identity(30)).tocsr()
+    reduced = factored.reduced(transfer)
+    assert np.array_equal(reduced.rest_diagonal(), factored.rest.diagonal())

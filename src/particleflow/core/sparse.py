@@ -181,10 +181,14 @@ class FactoredMatrix:
     built from M, whose Gram part couples every pair within twice the gradient's reach."""
 
     def __init__(self, gram, rest, diagonal_part=None, transfer=None, outer_diagonal=None,
-                 surrogate_scale=None, gram_diagonal=None, gram_block=1, check_block=True):
+                 surrogate_scale=None, gram_diagonal=None, gram_block=1, check_block=True,
+                 rest_diagonal=None):
         self.surrogate_scale = None if surrogate_scale is None else float(surrogate_scale)
         self.rest = sp.csr_matrix(rest)
         n = self.rest.shape[0]
+        # V's diagonal, read by the diagonal, its estimate and the band's pull each step:
+        # kept (V changes only by add_rest), given by a reduction of this matrix
+        self._rest_diagonal = None if rest_diagonal is None else np.asarray(rest_diagonal)
         if gram is not None:
             gram = sp.csr_matrix(gram)
             if gram.shape[1] != n:
@@ -243,7 +247,7 @@ class FactoredMatrix:
         """M's diagonal (composed: from M formed, which costs what forming costs)."""
         if self.transfer is not None:
             return self.tocsr().diagonal()
-        d = self.rest.diagonal() + self.diagonal_part
+        d = self.rest_diagonal() + self.diagonal_part
         if self.gram is not None:
             d += self.gram_diagonal()
         return d
@@ -253,7 +257,7 @@ class FactoredMatrix:
         entry (every row the extrapolations do not reach; a column they do reach misses the
         couplings between its rows), from what is kept (U^T U's diagonal by the Gram loop,
         V's by scipy), without forming M."""
-        inner = self.rest.diagonal() + self.diagonal_part
+        inner = self.rest_diagonal() + self.diagonal_part
         if self.gram is not None:
             inner = inner + self.gram_diagonal()
         return self._through_transfer(inner) + self.outer_diagonal
@@ -275,12 +279,23 @@ class FactoredMatrix:
                                               minlength=self.rest.shape[0])
         return self._gram_diagonal
 
+    def rest_diagonal(self) -> np.ndarray:
+        """V's diagonal (kept until V changes)."""
+        if self._rest_diagonal is None:
+            self._rest_diagonal = self.rest.diagonal()
+        return self._rest_diagonal
+
+    def rest_changed(self) -> None:
+        """Forget what was read from V (for a caller that changed V's entries in place)."""
+        self._rest_diagonal = None
+        self._assembled = None
+
     def add_rest(self, matrix) -> None:
         """V += ``matrix`` (CSR, V's shape), on a matrix not yet composed with a transfer."""
         if self.transfer is not None:
             raise ValueError("add_rest on a composed matrix: add before the reduction")
         self.rest = (self.rest + sp.csr_matrix(matrix)).tocsr()
-        self._assembled = None
+        self.rest_changed()
 
     def add_diagonal(self, values) -> None:
         if self.transfer is None:
@@ -367,7 +382,7 @@ class FactoredMatrix:
             return FactoredMatrix(self.gram, self.rest, self.diagonal_part, transfer,
                                   surrogate_scale=self.surrogate_scale,
                                   gram_diagonal=self._gram_diagonal, gram_block=self.gram_block,
-                                  check_block=False)
+                                  check_block=False, rest_diagonal=self._rest_diagonal)
         rest = self.rest
         if np.any(self.diagonal_part):
             rest = (rest + sp.diags(self.diagonal_part)).tocsr()

@@ -265,6 +265,7 @@ def pressure(sim) -> None:
         if matrix.gram is None:  # the shift where the entries are, as before the factoring
             rest = matrix.rest
             _shift_diagonal(rest.indptr, rest.indices, rest.data, free, shift)
+            matrix.rest_changed()
         else:
             matrix.add_diagonal(np.where(free, shift, 0.0))
         rhs += np.where(free, shift * state.pressure[rows], 0.0)
