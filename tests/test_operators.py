@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings, strategies as st
+from hypothesis import assume, example, given, settings, strategies as st
 
 
 from particleflow.core.interfaces import Neighbourhood
@@ -102,10 +102,15 @@ def test_pair_form_gradients_sum_to_zero(gradient_name, pressures, spacing, pert
 @settings(max_examples=20, deadline=None)
 @given(slope=st.tuples(st.floats(-10, 10), st.floats(-10, 10)).filter(
     lambda a: np.hypot(*a) > 1e-3), offset=st.floats(-10, 10), **geometry)
+@example(slope=(0.0, 1.0), offset=0.0, spacing=0.0625, perturbation=0.09375, seed=14161)
 def test_the_corrected_gradient_is_exact_for_linear_fields_up_to_the_edge(
         slope, offset, spacing, perturbation, seed):
     """Where the plain forms lose a neighbourhood side (walls, the free surface), the correction
-    matrix restores first-order consistency: every particle, edges and corners included."""
+    matrix restores first-order consistency: at every particle where it exists, edges and
+    corners included. It does not exist where the neighbours hardly span the plane (the
+    model's own determinant test): a corner particle whose two nearest neighbours were
+    perturbed away (found by hypothesis: 3 neighbours, det below the bound) keeps the plain
+    form, so the test allows the four corners that."""
     kernel = component("kernel", "nonsingular")
     points = lattice(9, spacing, perturbation, seed)
     re = 2.1 * spacing
@@ -116,7 +121,10 @@ def test_the_corrected_gradient_is_exact_for_linear_fields_up_to_the_edge(
     gradient = component("gradient", "corrected", pair="difference")
     hood = neighbourhood(points, spacing, re, kernel, gradient, neighbors)
     out = gradient.apply(hood, field, everyone, everyone)
-    assert np.allclose(out, a, rtol=0.0, atol=1e-8 * np.linalg.norm(a))
+    corrected = gradient.corrected(hood, everyone, everyone)
+    corners = np.isin(np.arange(len(points)), [0, 8, 72, 80])
+    assert np.all(corrected | corners)
+    assert np.allclose(out[corrected], a, rtol=0.0, atol=1e-8 * np.linalg.norm(a))
     plain = component("gradient", "momentum-conserving").apply(hood, field, everyone, everyone)
     assert np.linalg.norm(plain - a, axis=1).max() > 0.1 * np.linalg.norm(a)
 

@@ -71,12 +71,21 @@ class CorrectedGradient(Gradient):
         "pair": Param("cmps", "the pair term corrected: difference, sum or cmps", kind=str,
                       choices=tuple(PAIR_TERMS))}
 
+    def _moments(self, hood, target, carries):
+        """The moment matrices and where they are corrected (det above the bound)."""
+        dim = hood.position.shape[1]
+        moments = moment_matrices(hood, hood.kernel.weight, target, carries, 1.0 / hood.n0)
+        determinant = np.linalg.det(moments)
+        return moments, target & (determinant > self.minimum_determinant * dim ** -dim)
+
+    def corrected(self, hood, target, carries) -> np.ndarray:
+        """Where C_i exists: the targets whose moment matrix passes the determinant test."""
+        return self._moments(hood, target, carries)[1]
+
     def correction(self, hood, target, carries):
         """C_i as an (N, D, D) array (D I where not corrected or not a target)."""
         n, dim = hood.position.shape
-        moments = moment_matrices(hood, hood.kernel.weight, target, carries, 1.0 / hood.n0)
-        determinant = np.linalg.det(moments)
-        good = target & (determinant > self.minimum_determinant * dim ** -dim)
+        moments, good = self._moments(hood, target, carries)
         matrices = np.broadcast_to(dim * np.eye(dim), (n, dim, dim)).copy()
         if good.any():
             matrices[good] = np.linalg.inv(moments[good])
