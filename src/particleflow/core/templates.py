@@ -95,8 +95,9 @@ def vector_pair_sum(position, field, indptr, indices, target, include, re, scale
     for i in nb.prange(n):
         for c in range(channels):
             out[i, c] = 0.0
-        if not target[i]:
-            continue
+    targets = np.flatnonzero(target)  # balanced: the fluid comes first in the particle order
+    for t in nb.prange(targets.size):
+        i = targets[t]
         for k in range(indptr[i], indptr[i + 1]):
             j = indices[k]
             if not include[j]:
@@ -120,8 +121,9 @@ def scalar_pair_sum(position, field, indptr, indices, target, include, re, scale
     re2 = re * re
     for i in nb.prange(n):
         out[i] = 0.0
-        if not target[i]:
-            continue
+    targets = np.flatnonzero(target)
+    for t in nb.prange(targets.size):
+        i = targets[t]
         total = 0.0
         for k in range(indptr[i], indptr[i + 1]):
             j = indices[k]
@@ -217,9 +219,9 @@ def approach_update(position, velocity, fluid, indptr, indices, fluid_distance, 
     velocity change."""
     n, dim = position.shape
     new_velocity = velocity.copy()
-    for i in nb.prange(n):
-        if not fluid[i]:
-            continue
+    moving = np.flatnonzero(fluid)
+    for t in nb.prange(moving.size):
+        i = moving[t]
         for k in range(indptr[i], indptr[i + 1]):
             j = indices[k]
             limit = fluid_distance if fluid[j] else wall_distance
@@ -235,9 +237,8 @@ def approach_update(position, velocity, fluid, indptr, indices, fluid_distance, 
             change = speed(approach, r, limit, 0.5 if fluid[j] else 1.0, parameter, dt)
             for d in range(dim):
                 new_velocity[i, d] -= change * (position[j, d] - position[i, d]) / r
-    for i in nb.prange(n):
-        if not fluid[i]:
-            continue
+    for t in nb.prange(moving.size):
+        i = moving[t]
         for d in range(dim):
             position[i, d] += dt * (new_velocity[i, d] - velocity[i, d])
             velocity[i, d] = new_velocity[i, d]

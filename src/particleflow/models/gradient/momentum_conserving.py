@@ -30,9 +30,11 @@ def gradient_rows_loop(position, field, indptr, indices, target, carries, re, sc
     n, dim = position.shape
     re2 = re * re
     count = np.zeros(n + 1, dtype=np.int64)
-    for i in nb.prange(n):
-        if not target[i]:
-            continue
+    # the targets (the fluid) come first in the particle order: a loop over all particles
+    # gave the first thread the fluid and the second the fluid's rest and the walls
+    targets = np.flatnonzero(target)
+    for t in nb.prange(targets.size):
+        i = targets[t]
         c = 1
         for k in range(indptr[i], indptr[i + 1]):
             j = indices[k]
@@ -42,10 +44,9 @@ def gradient_rows_loop(position, field, indptr, indices, target, carries, re, sc
     start = np.cumsum(count)
     column = np.empty(start[n], dtype=np.int64)
     vector = np.zeros((start[n], dim))
-    for i in nb.prange(n):
+    for t in nb.prange(targets.size):
+        i = targets[t]
         slot = start[i]
-        if slot == start[i + 1]:
-            continue
         column[slot] = i
         diagonal = slot
         slot += 1
@@ -72,7 +73,9 @@ def rows_product(start, column, vector, field):
     sum over i's entries of vector * field[column], zero for particles without a row."""
     n = start.size - 1
     out = np.zeros((n, vector.shape[1]))
-    for i in nb.prange(n):
+    rows = np.flatnonzero(start[1:] > start[:-1])  # balanced (the fluid is first)
+    for t in nb.prange(rows.size):
+        i = rows[t]
         for e in range(start[i], start[i + 1]):
             value = field[column[e]]
             for d in range(vector.shape[1]):
@@ -88,9 +91,9 @@ def rows_divergence(start, column, vector, velocity, target):
     the pair loop)."""
     n = start.size - 1
     out = np.zeros(n)
-    for i in nb.prange(n):
-        if not target[i] or start[i + 1] == start[i]:
-            continue
+    rows = np.flatnonzero(target & (start[1:] > start[:-1]))  # balanced (the fluid is first)
+    for t in nb.prange(rows.size):
+        i = rows[t]
         own = start[i]
         total = 0.0
         for d in range(vector.shape[1]):
