@@ -134,3 +134,29 @@ def test_the_collision_over_the_kept_lists_moves_as_over_the_whole_lists():
     assert not np.array_equal(results[0][1], velocity)  # pairs did collide
     assert np.array_equal(results[0][0], results[1][0])
     assert np.array_equal(results[0][1], results[1][1])
+
+
+@settings(max_examples=30, deadline=None)
+@given(points=arrays(np.float64, st.tuples(st.integers(2, 80), st.just(2)),
+                     elements=st.floats(-1.0, 1.0)),
+       radius=st.floats(0.05, 0.8), share=st.floats(0.0, 1.0), seed=st.integers(0, 1000))
+def test_the_neighbours_of_a_set_are_where_its_weight_sum_is_positive(points, radius, share,
+                                                                      seed):
+    """``neighbours_of`` stops at a particle's first member within re: the same particles as
+    a pair sum of the kernel weight over the members being > 0, for every registered kernel
+    (whose weights are >= 0)."""
+    from particleflow.core.loops import neighbours_of
+    from particleflow.core.specialise import specialise
+    from particleflow.core.templates import scalar_pair_sum, weight_term
+    from particleflow.testing import REGISTRY
+
+    members = np.random.default_rng(seed).random(len(points)) < share
+    neighbors = find_neighbors(points, radius)
+    for name in REGISTRY.names("kernel"):
+        kernel = REGISTRY.create("kernel", {"type": name})
+        total = np.empty(len(points))
+        specialise(scalar_pair_sum, kernel.weight, term=weight_term)(
+            points, points, neighbors.indptr, neighbors.indices,
+            np.ones(len(points), dtype=np.bool_), members, radius, 1.0, total)
+        assert np.array_equal(neighbours_of(points, neighbors, radius, kernel, members),
+                              (total > 0.0) | members), name

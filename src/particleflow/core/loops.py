@@ -14,14 +14,13 @@ def neighbours_of(position, neighbors, re, kernel, members) -> np.ndarray:
     """Particles with a neighbour in ``members`` within ``re`` (kernel weight > 0), and the
     members themselves."""
     from .specialise import specialise
-    from .templates import scalar_pair_sum, weight_term
+    from .templates import reaches
 
-    everyone = np.ones(position.shape[0], dtype=np.bool_)
-    out = np.empty(position.shape[0])
-    specialise(scalar_pair_sum, kernel.weight, term=weight_term)(
-        position, position, neighbors.indptr, neighbors.indices, everyone,
-        np.ascontiguousarray(members, dtype=np.bool_), re, 1.0, out)
-    return (out > 0.0) | members
+    members = np.ascontiguousarray(members, dtype=np.bool_)
+    out = np.empty(position.shape[0], dtype=np.bool_)
+    specialise(reaches, kernel.weight)(position, neighbors.indptr, neighbors.indices,
+                                       ~members, members, re, out)
+    return out | members
 
 
 @nb.njit(cache=True, inline="always")

@@ -39,7 +39,9 @@ The templates:
   A_ii = -sum of the row's off-diagonal terms (the PPE of a Laplacian);
 - :func:`approach_update`: a velocity change of every fluid particle from its too-close,
   approaching neighbours, speed(approach, r, limit, share, parameter, dt) along the pair (the
-  collision models).
+  collision models);
+- :func:`reaches`: whether a particle has a neighbour of a set within re with w > 0 (the
+  first such neighbour ends its search).
 """
 
 from __future__ import annotations
@@ -83,6 +85,27 @@ def the_weight(field, i, j, r2, weight):
 def weight_term(position, field, i, j, r2, weight):
     """The weight itself: summed, the number density."""
     return weight
+
+
+@nb.njit(parallel=True)  # cached through core.specialise
+def reaches(position, indptr, indices, candidates, members, re, w, out):
+    """out[i] = whether candidate i has a neighbour j in ``members`` within re with
+    w(r_ij) > 0 (False for the others): what a pair sum of the weights over the members
+    says by being > 0, the weights being >= 0, without summing past the first."""
+    re2 = re * re
+    for i in nb.prange(out.size):
+        out[i] = False
+    asked = np.flatnonzero(candidates)
+    for t in nb.prange(asked.size):
+        i = asked[t]
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            if members[j]:
+                r2 = squared_distance(position, i, j)
+                if r2 < re2 and w(np.sqrt(r2), re) > 0.0:
+                    out[i] = True
+                    break
+    return out
 
 
 @nb.njit(parallel=True)  # cached through core.specialise
