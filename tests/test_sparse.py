@@ -224,3 +224,41 @@ def test_the_kept_diagonal_of_v_follows_its_changes():
                 + sp.identity(30)).tocsr()
     reduced = factored.reduced(transfer)
     assert np.array_equal(reduced.rest_diagonal(), factored.rest.diagonal())
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 10_000), density=st.floats(0.02, 0.3), share=st.floats(0.0, 0.3))
+def test_covered_rows_leave_the_unanchored_rows_as_they_are(seed, density, share):
+    """V's rows whose couplings lie inside a group of U that holds the row (the exact
+    projection's fluid rows) are not read by the floating-group search: the same rows."""
+    rng = np.random.default_rng(seed)
+    n, groups, block = 40, 15, 2
+    indptr, indices, data = [0], [], []
+    rest_rows, rest_cols = [], []
+    covered = np.zeros(n, dtype=np.bool_)
+    for _ in range(groups):
+        pattern = np.flatnonzero(rng.random(n) < density)
+        for _ in range(block):
+            indices.extend(pattern)
+            data.extend(rng.normal(size=pattern.size))
+            indptr.append(len(indices))
+        if pattern.size:
+            own = rng.choice(pattern)
+            if not covered[own]:
+                covered[own] = True
+                inside = pattern[rng.random(pattern.size) < 0.5]
+                rest_rows.extend([own] * inside.size)
+                rest_cols.extend(inside)
+    for row in np.flatnonzero(~covered):  # the others: any couplings
+        cols = np.flatnonzero(rng.random(n) < density / 3)
+        rest_rows.extend([row] * cols.size)
+        rest_cols.extend(cols)
+    gram = sp.csr_matrix((np.asarray(data), np.asarray(indices, dtype=np.int32),
+                          np.asarray(indptr, dtype=np.int32)), shape=(groups * block, n))
+    rest = sp.csr_matrix((np.ones(len(rest_rows)), (rest_rows, rest_cols)), shape=(n, n))
+    anchored = rng.random(n) < share
+    plain = FactoredMatrix(gram, rest, gram_block=block)
+    skipping = FactoredMatrix(gram, rest, gram_block=block, covered=covered)
+    assert np.array_equal(skipping.unanchored(anchored), plain.unanchored(anchored))
+    skipping.add_rest(sp.identity(n, format="csr"))  # unknown couplings: every row read again
+    assert skipping.covered is None

@@ -131,10 +131,12 @@ def _root(parent, a):
 
 
 @nb.njit(cache=True)
-def _unanchored(block, g_indptr, g_indices, r_indptr, r_indices, anchored):
+def _unanchored(block, g_indptr, g_indices, r_indptr, r_indices, anchored, covered):
     """Rows that no chain of couplings (a row of U couples all its columns, an entry of V its
     row and column) links to an ``anchored`` row: union-find over both. Rows of U in groups
-    of ``block`` with one pattern couple the same columns: one row of each group is read."""
+    of ``block`` with one pattern couple the same columns: one row of each group is read.
+    V's ``covered`` rows couple only columns that one of U's groups couples with the row
+    already, so they are not read (a partition does not change by an edge inside a part)."""
     n = anchored.size
     parent = np.arange(n)
     for row in range(0, g_indptr.size - 1, block):
@@ -145,6 +147,8 @@ def _unanchored(block, g_indptr, g_indices, r_indptr, r_indices, anchored):
                 if other != first:
                     parent[other] = first
     for row in range(n):
+        if covered[row]:
+            continue
         for k in range(r_indptr[row], r_indptr[row + 1]):
             a, b = _root(parent, row), _root(parent, r_indices[k])
             if a != b:
@@ -182,13 +186,19 @@ class FactoredMatrix:
 
     def __init__(self, gram, rest, diagonal_part=None, transfer=None, outer_diagonal=None,
                  surrogate_scale=None, gram_diagonal=None, gram_block=1, check_block=True,
-                 rest_diagonal=None):
+                 rest_diagonal=None, covered=None):
         self.surrogate_scale = None if surrogate_scale is None else float(surrogate_scale)
         self.rest = sp.csr_matrix(rest)
         n = self.rest.shape[0]
         # V's diagonal, read by the diagonal, its estimate and the band's pull each step:
         # kept (V changes only by add_rest), given by a reduction of this matrix
         self._rest_diagonal = None if rest_diagonal is None else np.asarray(rest_diagonal)
+        # rows of V whose couplings all lie inside one of U's groups that holds the row (the
+        # exact projection's Laplacian rows of the fluid: its pairs are within the gradient's
+        # reach): the floating-group search need not read them. None: every row is read
+        self.covered = None if covered is None else np.asarray(covered, dtype=np.bool_)
+        if self.covered is not None and self.covered.shape != (n,):
+            raise ValueError(f"covered has shape {self.covered.shape}, not ({n},)")
         if gram is not None:
             gram = sp.csr_matrix(gram)
             if gram.shape[1] != n:
@@ -295,6 +305,7 @@ class FactoredMatrix:
         if self.transfer is not None:
             raise ValueError("add_rest on a composed matrix: add before the reduction")
         self.rest = (self.rest + sp.csr_matrix(matrix)).tocsr()
+        self.covered = None  # the added couplings are not known to lie inside U's groups
         self.rest_changed()
 
     def add_diagonal(self, values) -> None:
@@ -370,8 +381,10 @@ class FactoredMatrix:
         if self.transfer is not None:
             return FactoredMatrix(None, self.tocsr()).unanchored(anchored)
         _, block, _, _, _, g_indptr, g_indices, _, r_indptr, r_indices, _, _, _ = self.arrays()
+        covered = (np.zeros(self.rest.shape[0], dtype=np.bool_) if self.covered is None
+                   else self.covered)
         return _unanchored(block, g_indptr, g_indices, r_indptr, r_indices,
-                           np.asarray(anchored, dtype=np.bool_))
+                           np.asarray(anchored, dtype=np.bool_), covered)
 
     def reduced(self, transfer) -> "FactoredMatrix":
         """T^T M T: composed with T where M has a Gram factor (nothing formed); a plain matrix

@@ -190,7 +190,16 @@ class ExactProjection(Projection):
         surrogate_scale = (1.0 / self.stabilisation
                            if 0.0 < self.stabilisation < 1.0 else None)
         self._offset = (self._key(sim), offset)
+        # a free fluid row's Laplacian pairs (within 2.1 l0, images included) are columns of
+        # its own gradient row (within 2.8 l0, the same images): its U group couples them
+        covered = None
+        radii = sim.settings.radii
+        if gram is not None and radii["laplacian"] <= radii["gradient"]:
+            covered = np.zeros(size, dtype=np.bool_)
+            owners = np.flatnonzero((np.diff(start) > 0) & ~dirichlet)
+            covered[sim.pressure_row[owners]] = True
         return FactoredMatrix(gram, rest, diagonal, surrogate_scale=surrogate_scale,
+                              covered=covered,
                               gram_diagonal=gram_square,
                               # gram_rows_loop writes a particle's D rows from one pass over
                               # the same entries: the groups hold by construction
