@@ -118,11 +118,11 @@ def test_with_the_soft_band_the_splashs_pressure_peaks_do_not_follow_one_over_dt
     assert soft[2] / soft[1] < 1.15
 
 
-def _still_step(share_of=None):
+def _still_step(share_of=None, overrides=()):
     """The 20 mm still tank after 5 steps, one more step with ``share_of(sim)`` as the
     free-surface model's band share (None: the model's own), and the particles it names."""
     sim = build_simulation(load_case(EXAMPLES / "sloshing_coarse.toml", STILL_20MM + [
-        "time.end=1.0", "components.free_surface.band=soft"]))
+        "time.end=1.0", "components.free_surface.band=soft", *overrides]))
     with single_threaded_blas():
         for _ in range(5):
             sim.step()
@@ -188,18 +188,8 @@ def test_a_band_row_pulled_to_the_surface_takes_the_surfaces_value_at_share_one(
     # band_target = "surface": at share 1 the row is the surface's own condition, P = S P
     # (with the zero surface model, P = 0, the zero target's PPE to the bit)
     def _run(target, share_of=None):
-        sim = build_simulation(load_case(EXAMPLES / "sloshing_coarse.toml", STILL_20MM + [
-            "time.end=1.0", "components.free_surface.band=soft",
-            f"components.free_surface.band_target={target}",
-            f"components.surface_pressure.type={surface_pressure}"]))
-        with single_threaded_blas():
-            for _ in range(5):
-                sim.step()
-            if share_of is not None:
-                share = share_of(sim)
-                sim.free_surface.band_share = lambda inputs: share
-            sim.step()
-        return sim
+        return _still_step(share_of, [f"components.free_surface.band_target={target}",
+                                      f"components.surface_pressure.type={surface_pressure}"])
 
     chosen = _below_the_surface(_run("zero"))
 

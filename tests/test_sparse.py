@@ -147,6 +147,25 @@ def test_the_filtered_matrix_drops_weak_couplings_and_keeps_row_sums(seed, densi
         assert np.array_equal(kept, dense)
 
 
+def _grouped_gram(rng, n, groups, block, density, repeats=False):
+    """U with its rows in ``groups`` groups of ``block`` rows of one random column pattern
+    each (a particle's gradient components), and the patterns; ``repeats``: two columns met
+    twice in a row, as image pairs make them."""
+    indptr, indices, data, patterns = [0], [], [], []
+    for _ in range(groups):
+        pattern = np.flatnonzero(rng.random(n) < density)
+        if repeats and pattern.size:
+            pattern = np.concatenate([pattern, rng.choice(pattern, 2)])
+        patterns.append(pattern)
+        for _ in range(block):
+            indices.extend(pattern)
+            data.extend(rng.normal(size=pattern.size))
+            indptr.append(len(indices))
+    gram = sp.csr_matrix((np.asarray(data), np.asarray(indices, dtype=np.int32),
+                          np.asarray(indptr, dtype=np.int32)), shape=(groups * block, n))
+    return gram, patterns
+
+
 @settings(max_examples=30, deadline=None)
 @given(seed=st.integers(0, 10_000), density=st.floats(0.05, 0.5), block=st.sampled_from([2, 3]),
        repeats=st.booleans())
@@ -155,18 +174,8 @@ def test_rows_in_groups_of_one_pattern_apply_to_the_bit(seed, density, block, re
     applied a group at a time, with the one-row loop's sums to the bit, a column met twice in
     a row (as image pairs make it) included; a false claim is refused."""
     rng = np.random.default_rng(seed)
-    n, groups = 25, 12
-    indptr, indices, data = [0], [], []
-    for _ in range(groups):
-        pattern = np.flatnonzero(rng.random(n) < density)
-        if repeats and pattern.size:
-            pattern = np.concatenate([pattern, rng.choice(pattern, 2)])
-        for _ in range(block):
-            indices.extend(pattern)
-            data.extend(rng.normal(size=pattern.size))
-            indptr.append(len(indices))
-    gram = sp.csr_matrix((np.asarray(data), np.asarray(indices, dtype=np.int32),
-                          np.asarray(indptr, dtype=np.int32)), shape=(groups * block, n))
+    n = 25
+    gram, _ = _grouped_gram(rng, n, 12, block, density, repeats)
     rest = sp.random(n, n, density=0.1, format="csr", random_state=rng)
     diagonal = rng.random(n)
     plain = FactoredMatrix(gram, rest, diagonal)
@@ -194,16 +203,8 @@ def test_the_gram_factors_own_products_are_scipys_to_the_bit(seed, density, bloc
     factored matrix with an empty V): scipy's ``gram.T @ h`` and ``gram.T @ (gram @ x)``,
     sum for sum (a zero's sign aside, which == does not see)."""
     rng = np.random.default_rng(seed)
-    n, groups = 25, 12
-    indptr, indices, data = [0], [], []
-    for _ in range(groups):
-        pattern = np.flatnonzero(rng.random(n) < density)
-        for _ in range(block):
-            indices.extend(pattern)
-            data.extend(rng.normal(size=pattern.size))
-            indptr.append(len(indices))
-    gram = sp.csr_matrix((np.asarray(data), np.asarray(indices, dtype=np.int32),
-                          np.asarray(indptr, dtype=np.int32)), shape=(groups * block, n))
+    n = 25
+    gram, _ = _grouped_gram(rng, n, 12, block, density)
     alone = FactoredMatrix(gram, sp.csr_matrix((n, n)), gram_block=block)
     values, x = rng.normal(size=gram.shape[0]), rng.normal(size=n)
     assert np.array_equal(alone.gram_transposed(values), gram.T @ values)
@@ -232,16 +233,11 @@ def test_covered_rows_leave_the_unanchored_rows_as_they_are(seed, density, share
     """V's rows whose couplings lie inside a group of U that holds the row (the exact
     projection's fluid rows) are not read by the floating-group search: the same rows."""
     rng = np.random.default_rng(seed)
-    n, groups, block = 40, 15, 2
-    indptr, indices, data = [0], [], []
+    n, block = 40, 2
+    gram, patterns = _grouped_gram(rng, n, 15, block, density)
     rest_rows, rest_cols = [], []
     covered = np.zeros(n, dtype=np.bool_)
-    for _ in range(groups):
-        pattern = np.flatnonzero(rng.random(n) < density)
-        for _ in range(block):
-            indices.extend(pattern)
-            data.extend(rng.normal(size=pattern.size))
-            indptr.append(len(indices))
+    for pattern in patterns:
         if pattern.size:
             own = rng.choice(pattern)
             if not covered[own]:
@@ -253,8 +249,6 @@ def test_covered_rows_leave_the_unanchored_rows_as_they_are(seed, density, share
         cols = np.flatnonzero(rng.random(n) < density / 3)
         rest_rows.extend([row] * cols.size)
         rest_cols.extend(cols)
-    gram = sp.csr_matrix((np.asarray(data), np.asarray(indices, dtype=np.int32),
-                          np.asarray(indptr, dtype=np.int32)), shape=(groups * block, n))
     rest = sp.csr_matrix((np.ones(len(rest_rows)), (rest_rows, rest_cols)), shape=(n, n))
     anchored = rng.random(n) < share
     plain = FactoredMatrix(gram, rest, gram_block=block)
