@@ -180,6 +180,7 @@ def main(argv=None) -> int:
     if args.checkpoint:
         start_from_checkpoint(sim, args.checkpoint)
     started = sim.state.time
+    lists = sim.neighbor_lists
     rows, iterations = time_steps(sim, args.warmup, args.steps, args.load)
     pressure_total = [r["pressure"] for r in rows]
     print(f"# {args.case}: {sim.state.count} particles ({int(sim.fluid.sum())} fluid), "
@@ -204,6 +205,12 @@ def main(argv=None) -> int:
     print(f"PPE iterations: median {statistics.median(iterations):.0f}, "
           f"max {max(iterations)}; pressure stage median "
           f"{statistics.median(pressure_total) * 1e3:.2f} ms")
+    # a skin's searches fall on some steps only: their mean is what a run pays
+    neighbours = statistics.fmean(sum(r.get(k, 0.0) for k in GROUPS["neighbours"])
+                                  for r in rows) * 1e3
+    print(f"neighbour searches: {lists.searches} in {lists.calls} calls (warm-up included; "
+          f"skin {sim.settings.neighbor_skin / sim.settings.spacing:g} l0); neighbours mean "
+          f"{neighbours:.2f} ms")
     print(f"particles={sim.state.count} steps={args.steps} total_ms_per_step={total:.2f}")
     return 0
 

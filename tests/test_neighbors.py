@@ -160,3 +160,67 @@ def test_the_neighbours_of_a_set_are_where_its_weight_sum_is_positive(points, ra
             np.ones(len(points), dtype=np.bool_), members, radius, 1.0, total)
         assert np.array_equal(neighbours_of(points, neighbors, radius, kernel, members),
                               (total > 0.0) | members), name
+
+
+def _same_lists(got, want, inner):
+    assert np.array_equal(got.indptr, want.indptr) and np.array_equal(got.indices, want.indices)
+    assert got.indptr.dtype == want.indptr.dtype and got.indices.dtype == want.indices.dtype
+    if inner:
+        assert np.array_equal(got._within[inner].indptr, want._within[inner].indptr)
+        assert np.array_equal(got._within[inner].indices, want._within[inner].indices)
+
+
+@settings(max_examples=40, deadline=None)
+@given(points=arrays(np.float64, st.tuples(st.integers(2, 120), st.sampled_from([2, 3])),
+                     elements=st.floats(-1.0, 1.0)),
+       radius=st.floats(0.05, 0.8), share=st.sampled_from([0.0, 0.75]),
+       skin=st.floats(0.01, 0.5), moves=st.lists(st.floats(0.0, 1.5), min_size=1, max_size=4),
+       seed=st.integers(0, 1000))
+def test_skin_lists_are_the_searchs_lists_after_any_moves(points, radius, share, skin, moves,
+                                                          seed):
+    """Lists searched with a skin and cut at later positions are a fresh search's there, the
+    inner lists too, to the bit; they are searched again exactly when some particle moved
+    past half the skin (up to the rounding room), and reused otherwise."""
+    from particleflow.core.neighbors import SkinLists
+
+    inner = radius * share
+    skin = skin * radius
+    lists = SkinLists(skin)
+    rng = np.random.default_rng(seed)
+    searched_at = points.copy()
+    assert lists.find(points, radius, inner).radius == radius and lists.searches == 1
+    for move in moves:
+        step = rng.normal(size=points.shape)
+        step *= (move * skin / 2.0) / np.maximum(np.sqrt((step * step).sum(axis=1)),
+                                                 1e-300)[:, None]
+        points = points + step
+        largest = np.sqrt(((points - searched_at) ** 2).sum(axis=1)).max()
+        before = lists.searches
+        got = lists.find(points, radius, inner)
+        searched = lists.searches > before
+        # reused only while it may be; searched again where a move could bring a pair in
+        assert searched == (not (radius + 2.0 * largest) * (1.0 + 1e-9) < radius + skin)
+        if searched:
+            searched_at = points.copy()
+        _same_lists(got, find_neighbors(points, radius, inner), inner)
+
+
+def test_skin_lists_search_again_when_one_particle_moves_far():
+    """One particle crossing the skin towards another: reusing the lists would miss the new
+    pair, so they are searched again; NaN positions are refused as by the search."""
+    import pytest
+
+    from particleflow.core.neighbors import SkinLists
+
+    points = np.array([[0.0, 0.0], [0.3, 0.0], [1.0, 0.0]])
+    lists = SkinLists(0.1)
+    assert lists.find(points, 0.5).of(0).tolist() == [1]
+    points[2, 0] = 0.45  # moved 0.55: the pair (0, 2) is new
+    assert lists.find(points, 0.5).of(0).tolist() == [1, 2] and lists.searches == 2
+    points[1, 0] = 0.32  # 0.02 < 0.05: reused
+    assert lists.find(points, 0.5).of(0).tolist() == [1, 2] and lists.searches == 2
+    points[0, 0] = np.nan
+    with pytest.raises(ValueError, match="non-finite"):
+        lists.find(points, 0.5)
+    with pytest.raises(ValueError, match="skin"):
+        SkinLists(-1.0)

@@ -67,7 +67,8 @@ class Neighbors:
         if moved > 0.0:
             return self
         key = float(radius)
-        indptr, indices = _cut(self.indptr, self.indices, self.position, key * key)
+        indptr, indices, _, _ = _cut(self.indptr, self.indices, self.position, key * key,
+                                      0.0)
         cut = Neighbors(indptr, indices, key, self.position)
         self._within[key] = cut
         return cut
@@ -91,28 +92,47 @@ def _largest_move(position, searched):
 
 
 @nb.njit(cache=True, parallel=True)
-def _cut(indptr, indices, position, radius_squared):
-    """The entries with squared_distance < radius_squared, each row in its order."""
+def _cut(indptr, indices, position, radius_squared, inner_squared):
+    """The entries with squared_distance < radius_squared, each row in its order, and of
+    those the ones with squared_distance < inner_squared (none where it is <= 0), the same
+    way: the search's two pairs of CSR arrays, to the bit, from any lists that hold them.
+
+    No branch on a distance: whether a pair is kept is about as likely as not at the inner
+    radius, and a mispredicted branch a pair cost more than the distance. Every entry is
+    written at the row's fill point, which only a kept one advances (the next entry
+    overwrites the others); the writes stop at the row's end, so no thread writes into
+    another's rows."""
     n = indptr.size - 1
     counts = np.zeros(n, dtype=np.int64)
+    inner_counts = np.zeros(n, dtype=np.int64)
     for i in nb.prange(n):
-        kept = 0
+        kept, close = 0, 0
         for k in range(indptr[i], indptr[i + 1]):
-            if squared_distance(position, i, indices[k]) < radius_squared:
-                kept += 1
+            distance2 = squared_distance(position, i, indices[k])
+            kept += distance2 < radius_squared
+            close += distance2 < inner_squared
         counts[i] = kept
+        inner_counts[i] = close
     out_indptr = np.zeros(n + 1, dtype=np.uint32)
+    inner_indptr = np.zeros(n + 1, dtype=np.uint32)
     for i in range(n):
         out_indptr[i + 1] = out_indptr[i] + counts[i]
+        inner_indptr[i + 1] = inner_indptr[i] + inner_counts[i]
     out_indices = np.empty(out_indptr[n], dtype=np.uint32)
+    inner_indices = np.empty(inner_indptr[n], dtype=np.uint32)
     for i in nb.prange(n):
-        fill = out_indptr[i]
+        fill, end = np.int64(out_indptr[i]), np.int64(out_indptr[i + 1])
+        inner_fill, inner_end = np.int64(inner_indptr[i]), np.int64(inner_indptr[i + 1])
         for k in range(indptr[i], indptr[i + 1]):
             j = indices[k]
-            if squared_distance(position, i, j) < radius_squared:
+            distance2 = squared_distance(position, i, j)
+            if fill < end:
                 out_indices[fill] = j
-                fill += 1
-    return out_indptr, out_indices
+            fill += distance2 < radius_squared
+            if inner_fill < inner_end:
+                inner_indices[inner_fill] = j
+            inner_fill += distance2 < inner_squared
+    return out_indptr, out_indices, inner_indptr, inner_indices
 
 
 @nb.njit(cache=True)
@@ -201,15 +221,14 @@ def _search(position, radius, inner, cell_size, reach, low, counts, start, order
                 j = order[t]
                 if j == i:
                     continue
+                # no branch on the distance (as in _cut): each candidate is written at the
+                # fill point, which only a neighbour advances
                 distance2 = squared_distance(position, i, j)
-                if distance2 < r2:
-                    mark = np.uint32(j)
-                    if distance2 < inner2:
-                        mark |= _INNER
-                        close += 1
-                    if found < width:
-                        buffer[i, found] = mark
-                    found += 1
+                close_pair = distance2 < inner2
+                if found < width:
+                    buffer[i, found] = np.uint32(j) | (np.uint32(close_pair) << np.uint32(31))
+                found += distance2 < r2
+                close += close_pair
         count[i] = found
         inner_count[i] = close
     longest = count.max() if n > 0 else 0
@@ -270,3 +289,57 @@ def find_neighbors(position: np.ndarray, radius: float, inner: float = 0.0) -> N
     if cut:
         neighbors._within[cut] = Neighbors(inner_indptr, inner_indices, cut, copy)
     return neighbors
+
+
+class SkinLists:
+    """Neighbour lists that are searched at ``radius + skin`` and reused while they can be:
+    each call returns the lists :func:`find_neighbors` would find at the positions it is
+    given (the same entries in the same order, the inner lists too), cut from the kept
+    skin lists where no particle has moved more than about half the skin since their
+    search, searched anew (and kept) where one has.
+
+    A pair closer than ``radius`` now was closer than ``radius + 2 d`` at the search, d the
+    largest move since, so the kept lists hold it while ``radius + 2 d`` is within their
+    reach; they are sorted like every search's, so the cut keeps the search's order and
+    every sum over the lists is the one over a fresh search's, to the bit. A skin of 0
+    searches every call. ``searches`` and ``calls`` count what happened."""
+
+    def __init__(self, skin: float = 0.0):
+        if not skin >= 0.0:
+            raise ValueError(f"a neighbour skin is a length >= 0, not {skin}")
+        self.skin = float(skin)
+        self.searches = 0
+        self.calls = 0
+        self._kept: Neighbors | None = None
+
+    def forget(self) -> None:
+        """Drop the kept lists (the particles were renumbered or removed)."""
+        self._kept = None
+
+    def _usable(self, position: np.ndarray, radius: float) -> bool:
+        kept = self._kept
+        if kept is None or kept.position.shape != position.shape or not (
+                radius < kept.radius):
+            return False
+        moved = _largest_move(position, kept.position)
+        # room for the rounding of the squared distances, as in Neighbors.within
+        return bool((radius + 2.0 * moved) * (1.0 + 1e-9) < kept.radius)  # False for NaN
+
+    def find(self, position: np.ndarray, radius: float, inner: float = 0.0) -> Neighbors:
+        """The lists of :func:`find_neighbors` ``(position, radius, inner)``."""
+        self.calls += 1
+        if self.skin <= 0.0:
+            self.searches += 1
+            return find_neighbors(position, radius, inner)
+        if not self._usable(position, radius):
+            self.searches += 1
+            self._kept = find_neighbors(position, radius + self.skin)
+        cut = float(inner) if 0.0 < inner < radius else 0.0
+        kept = self._kept
+        indptr, indices, inner_indptr, inner_indices = _cut(
+            kept.indptr, kept.indices, position, radius * radius, cut * cut)
+        copy = position.copy()
+        neighbors = Neighbors(indptr, indices, radius, copy)
+        if cut:
+            neighbors._within[cut] = Neighbors(inner_indptr, inner_indices, cut, copy)
+        return neighbors

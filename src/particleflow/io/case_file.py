@@ -59,7 +59,10 @@ SECTIONS: dict[str, dict[str, Param]] = {
         "preset": Param("default", "the set of models for the families a case does not name: "
                                    "default or paper", kind=str),
         "clamp_negative_pressure": Param(True, "set P < 0 to 0 after the solve", kind=bool),
-        "neighbor_skin": Param(0.0, "extra neighbour-search reach, in l0", low=0.0, high=2.0),
+        "neighbor_skin": Param(0.3, "how much farther than the largest radius the neighbour "
+                                    "search reaches, in l0: its lists serve the next steps until "
+                                    "a particle has moved half of it (0: a search every step; "
+                                    "the same results either way)", low=0.0, high=2.0),
         "compressibility": Param(0.0, "quasi-compressibility alpha of the PPE (0: incompressible)",
                                  low=0.0, high=1.0e-3, unit="1/Pa"),
     },

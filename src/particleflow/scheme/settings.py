@@ -19,7 +19,9 @@ class Settings:
     #: divergence), laplacian (viscosity and PPE)
     radii: dict[str, float] = field(default_factory=dict)
     clamp_negative_pressure: bool = True
-    #: extra neighbour-search reach beyond the largest radius, m
+    #: how much farther than the largest radius the neighbour search reaches, m, so that its
+    #: lists serve later steps until a particle has moved about half of it (core/neighbors.py,
+    #: SkinLists; the lists each step are the search's at that radius either way)
     neighbor_skin: float = 0.0
     #: quasi-compressibility alpha of the PPE, 1/Pa (0: incompressible); see stages.pressure
     compressibility: float = 0.0
@@ -30,4 +32,5 @@ class Settings:
 
     @property
     def search_radius(self) -> float:
-        return max(self.radii.values()) + self.neighbor_skin
+        """The radius of each step's neighbour lists: the largest radius of influence."""
+        return max(self.radii.values())

@@ -10,6 +10,7 @@ from threadpoolctl import threadpool_limits
 
 from ..core.interfaces import Neighbourhood
 from ..core.lattice import reference_number_density, surface_vector_norm
+from ..core.neighbors import SkinLists
 from ..core.pipeline import Pipeline
 from ..core.state import ParticleState
 from .settings import Settings
@@ -42,6 +43,8 @@ class Simulation:
         self.probes = list(probes)
         self.pipeline = pipeline or Pipeline(mps_stages())
         self.neighbors = None
+        #: the search's lists with the skin, reused while no particle has moved too far
+        self.neighbor_lists = SkinLists(settings.neighbor_skin)
         #: the solid pairs the plates' faces hide (core/faces.py), None without plates
         self.hidden_neighbors = None
         self.solve_info = None
@@ -76,13 +79,13 @@ class Simulation:
         self.original_index = self.original_index[keep]
         self.state.keep(keep)
         self.neighbors = None
+        self.neighbor_lists.forget()
         self.ppe_system = None  # its rows were the particles before the removal
         self.refresh_masks()
 
     def find_neighbors(self) -> None:
         """This step's neighbour lists, less the pairs that reach through a plate."""
         from ..core.faces import split_by_faces
-        from ..core.neighbors import find_neighbors
 
         state = self.state
         # the shorter radii's lists come with the search (Neighbors.within): 2.1 l0 loops
@@ -91,9 +94,9 @@ class Simulation:
         # stage's)
         radius = self.settings.search_radius
         shorter = {r for r in self.settings.radii.values() if r < radius}
-        neighbors = find_neighbors(state.position, radius,
-                                   min(shorter.pop() * (1.0 + INNER_MARGIN), radius)
-                                   if len(shorter) == 1 else 0.0)
+        neighbors = self.neighbor_lists.find(state.position, radius,
+                                             min(shorter.pop() * (1.0 + INNER_MARGIN), radius)
+                                             if len(shorter) == 1 else 0.0)
         normal = self.plate_normal(state.time + self.settings.dt) if state.face.any() else None
         self.neighbors, self.hidden_neighbors = split_by_faces(
             neighbors, state.position, state.kind, state.face, state.face_offset, normal)
