@@ -32,7 +32,7 @@ from .image_terms import ImageGradientRows
 from .laplacian import LaplacianProjection
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, parallel=True)
 def gram_rows_loop(start, column, vector, row_of, dirichlet, boundary, weight):
     """U = weight G_f as CSR arrays (int32), one row per fluid particle and direction, its
     columns the PPE rows (``row_of``) of the free carriers (a Dirichlet column is P = 0: left
@@ -40,46 +40,60 @@ def gram_rows_loop(start, column, vector, row_of, dirichlet, boundary, weight):
     G_f^T G_f), those of U (U^T U's diagonal, summed in U's entry order as a bincount over U
     sums them) and ``anchored[r]``: row r is Dirichlet or shares a gradient row with a
     Dirichlet particle (couples to it through G^T G). ``dirichlet`` by particle, ``boundary``
-    by row."""
+    by row.
+
+    A particle's rows are counted and written by one thread (over the particles with a row:
+    the fluid comes first in the particle order); the column sums, which scatter into rows
+    any particle may share, and the anchored marks run serially after, in U's entry order."""
     n = start.size - 1
     nrows = boundary.size
     dim = vector.shape[1]
+    owners = np.flatnonzero(start[1:] > start[:-1])
+    kept = np.zeros(owners.size, dtype=np.int64)
+    touches = np.zeros(owners.size, dtype=np.bool_)
+    for t in nb.prange(owners.size):
+        i = owners[t]
+        count = 0
+        for e in range(start[i], start[i + 1]):
+            count += not dirichlet[column[e]]
+        kept[t] = count
+        touches[t] = count < start[i + 1] - start[i]
+    first = np.zeros(owners.size + 1, dtype=np.int64)  # each owner's first entry of U
+    for t in range(owners.size):
+        first[t + 1] = first[t] + dim * kept[t]
+    indptr = np.zeros(dim * owners.size + 1, dtype=np.int32)
+    for t in range(owners.size):
+        for d in range(dim):
+            indptr[t * dim + d + 1] = first[t] + (d + 1) * kept[t]
+    indices = np.empty(first[owners.size], dtype=np.int32)
+    data = np.empty(first[owners.size])
+    for t in nb.prange(owners.size):
+        i = owners[t]
+        fill = first[t]
+        for d in range(dim):
+            for e in range(start[i], start[i + 1]):
+                j = column[e]
+                if not dirichlet[j]:
+                    indices[fill] = row_of[j]
+                    data[fill] = weight * vector[e, d]
+                    fill += 1
     column_square = np.zeros(nrows)
     gram_square = np.zeros(nrows)
     anchored = np.zeros(nrows, dtype=np.bool_)
-    row_count, size = 0, 0
-    for i in range(n):
-        if start[i + 1] > start[i]:
-            kept, touches = 0, False
+    for t in range(owners.size):
+        i = owners[t]
+        fill = first[t]
+        for d in range(dim):
             for e in range(start[i], start[i + 1]):
-                if dirichlet[column[e]]:
-                    touches = True
-                else:
-                    kept += 1
-            row_count += dim
-            size += dim * kept
-            if touches:
-                for e in range(start[i], start[i + 1]):
-                    if not dirichlet[column[e]]:
-                        anchored[row_of[column[e]]] = True
-    indptr = np.zeros(row_count + 1, dtype=np.int32)
-    indices = np.empty(size, dtype=np.int32)
-    data = np.empty(size)
-    row, fill = 0, 0
-    for i in range(n):
-        if start[i + 1] > start[i]:
-            for d in range(dim):
-                for e in range(start[i], start[i + 1]):
-                    j = column[e]
-                    if not dirichlet[j]:
-                        r = row_of[j]
-                        indices[fill] = r
-                        data[fill] = weight * vector[e, d]
-                        column_square[r] += vector[e, d] * vector[e, d]
-                        gram_square[r] += data[fill] * data[fill]
-                        fill += 1
-                row += 1
-                indptr[row] = fill
+                if not dirichlet[column[e]]:
+                    r = indices[fill]
+                    column_square[r] += vector[e, d] * vector[e, d]
+                    gram_square[r] += data[fill] * data[fill]
+                    fill += 1
+        if touches[t]:
+            for e in range(start[i], start[i + 1]):
+                if not dirichlet[column[e]]:
+                    anchored[row_of[column[e]]] = True
     for r in range(nrows):
         if boundary[r]:
             anchored[r] = True
