@@ -188,3 +188,44 @@ def test_baffle_plates_between_mirror_walls_carry_the_water_at_rest():
     wet = plates & (state.pressure > 0.0)
     hydrostatic = sim.settings.density * 9.81 * (0.24 - state.position[wet, 1])
     assert np.median(np.abs(state.pressure[wet] - hydrostatic)) < 0.05 * expected
+
+
+def test_the_rows_made_with_room_are_the_merge_to_the_bit():
+    """G's rows written with room for the image pairs and filled in place are the copy that
+    merges them (core/images.py), entries and sums alike, with a source met twice in a row;
+    a gradient whose ``matrix_rows`` has no ``room`` takes the merge (image_terms.py)."""
+    from particleflow.core.images import fill_image_entries, merged_rows
+    from particleflow.models.projection.image_terms import ImageGradientRows, _takes_room
+
+    sim = _ready("mirror", jitter=0.3, seed=5)
+    stages.collision(sim)
+    stages.density(sim)
+    stages.surface(sim)
+    hood = sim.neighbourhood("gradient")
+    gradient = sim.gradient
+    assert _takes_room(gradient)
+    rng = np.random.default_rng(2)
+    count = sim.state.count
+    owners = np.sort(rng.choice(np.flatnonzero(sim.fluid), 40))
+    owners[1] = owners[0]  # one row with two image pairs of one source
+    image_start = np.concatenate([[0], np.cumsum(np.bincount(owners, minlength=count))])
+    source = rng.choice(np.flatnonzero(sim.carries), owners.size)
+    source[1] = source[0]
+    vector = rng.normal(size=(owners.size, 2))
+    merged = merged_rows(*gradient.matrix_rows(hood, sim.fluid, sim.carries), image_start,
+                         source, vector)
+    rows = gradient.matrix_rows(hood, sim.fluid, sim.carries, room=np.diff(image_start))
+    fill_image_entries(*rows, image_start, source, vector)
+    for got, want in zip(rows, merged):
+        assert got.dtype == want.dtype and np.array_equal(got, want)
+
+    class NoRoom(type(gradient)):
+        def matrix_rows(self, hood, target, carries):
+            return super().matrix_rows(hood, target, carries)
+
+    built = ImageGradientRows().build(sim, gradient.pair_weight(sim.kernel))
+    sim.gradient = NoRoom(**gradient.parameters)
+    assert not _takes_room(sim.gradient)
+    copied = ImageGradientRows().build(sim, gradient.pair_weight(sim.kernel))
+    for got, want in zip(copied[0], built[0]):
+        assert np.array_equal(got, want)

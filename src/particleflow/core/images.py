@@ -103,6 +103,26 @@ def merged_rows(start, column, vector, image_start, image_column, image_vector):
     return merged_start, merged_column, merged_vector
 
 
+@nb.njit(cache=True, parallel=True)
+def fill_image_entries(start, column, vector, image_start, image_column, image_vector):
+    """:func:`merged_rows` in place: rows made with room for their image pairs at the end
+    (the gradient's ``matrix_rows(..., room)``) get those entries there, and the images'
+    vectors join each row's own entry after its pairs', in the merge's order, so the arrays
+    are the merge's to the bit without its copy of every row. Each row by one thread."""
+    dim = vector.shape[1]
+    rows = np.flatnonzero(image_start[1:] > image_start[:-1])
+    for t in nb.prange(rows.size):
+        i = rows[t]
+        own = start[i]
+        slot = start[i + 1] - (image_start[i + 1] - image_start[i])
+        for e in range(image_start[i], image_start[i + 1]):
+            column[slot] = image_column[e]
+            for d in range(dim):
+                vector[slot, d] = image_vector[e, d]
+                vector[own, d] += image_vector[e, d]
+            slot += 1
+
+
 @nb.njit(parallel=True)  # cached through core.specialise
 def distance_weights(distance, re, w):
     """w(r, re) of the bound weight at each distance."""

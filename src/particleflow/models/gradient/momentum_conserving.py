@@ -21,12 +21,14 @@ def pair_sum_coefficient(pressure, i, j, r2, weight):
 
 
 @nb.njit(parallel=True)  # cached through core.specialise
-def gradient_rows_loop(position, field, indptr, indices, target, carries, re, scale, w,
+def gradient_rows_loop(position, field, indptr, indices, target, carries, room, re, scale, w,
                        component):
     """Eq. 4's matrix G by rows: for target particle i, entries (column, vector) start at
     ``start[i]``: first (i, sum_j g_ij), then (j, g_ij) for every carrying neighbour within re,
     g_ij = scale w(r_ij) component(r_ij) / r_ij^2 (the coefficient of P_j in <grad P>_i;
-    ``component`` is r_ij itself or, renormalised, M_ij r_ij, reading ``field``)."""
+    ``component`` is r_ij itself or, renormalised, M_ij r_ij, reading ``field``); then
+    ``room[i]`` entries left for the caller (column unset, vector zero; ``room`` empty:
+    none)."""
     n, dim = position.shape
     re2 = re * re
     count = np.zeros(n + 1, dtype=np.int64)
@@ -40,7 +42,7 @@ def gradient_rows_loop(position, field, indptr, indices, target, carries, re, sc
             j = indices[k]
             if carries[j] and squared_distance(position, i, j) < re2:
                 c += 1
-        count[i + 1] = c
+        count[i + 1] = c + room[i] if room.size else c
     start = np.cumsum(count)
     column = np.empty(start[n], dtype=np.int64)
     vector = np.zeros((start[n], dim))
@@ -107,6 +109,7 @@ def rows_divergence(start, column, vector, velocity, target):
 
 
 _NO_FIELD = np.zeros((0, 0))
+_NO_ROOM = np.zeros(0, dtype=np.int64)
 
 
 class MomentumConservingGradient(Gradient):
@@ -160,16 +163,18 @@ class MomentumConservingGradient(Gradient):
         """The compiled w(r, re) of eq. 4: the simulation's kernel, as the paper writes it."""
         return kernel.weight
 
-    def matrix_rows(self, hood, target, carries):
+    def matrix_rows(self, hood, target, carries, room=None):
         """Eq. 4 as a matrix, by rows: ``(start, column, vector)``, the entries of target i
         from ``start[i]``, first its own (the P_i of the pair sum), then one per carrying
-        neighbour within re (see :func:`gradient_rows_loop`)."""
+        neighbour within re (see :func:`gradient_rows_loop`), then ``room[i]`` more for the
+        caller to fill (an int array by particle; None: none)."""
         packed = self.renormalisation(hood, target, carries)
         component = along_pair if packed is None else renormalised_pair
+        room = _NO_ROOM if room is None else np.ascontiguousarray(room, dtype=np.int64)
         return specialise(gradient_rows_loop, self.pair_weight(hood.kernel),
                           component=component)(
             hood.position, _NO_FIELD if packed is None else packed, hood.neighbors.indptr,
-            hood.neighbors.indices, target, carries, hood.re, hood.dimensions / hood.n0)
+            hood.neighbors.indices, target, carries, room, hood.re, hood.dimensions / hood.n0)
 
     def matrix(self, hood, target, carries):
         """Eq. 4 as a sparse (N D, N) matrix: row i D + d is <d P/d x_d> at particle i."""

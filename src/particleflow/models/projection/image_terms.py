@@ -5,12 +5,14 @@ same images with the same weights."""
 
 from __future__ import annotations
 
+import functools
+import inspect
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
 
-from ...core.images import ImagePairs, distance_weights, merged_rows
+from ...core.images import ImagePairs, distance_weights, fill_image_entries, merged_rows
 from ...core.specialise import specialise
 
 
@@ -25,6 +27,17 @@ class ImageRows:
     head: np.ndarray
     wall_pairs: ImagePairs
     wall_vector: np.ndarray
+
+
+@functools.cache
+def _takes_room_of(cls) -> bool:
+    return "room" in inspect.signature(cls.matrix_rows).parameters
+
+
+def _takes_room(gradient) -> bool:
+    """Whether the gradient's ``matrix_rows`` leaves room at each row's end (``room``): a
+    plugin's may not, and its rows are then merged with the images by a copy."""
+    return _takes_room_of(type(gradient))
 
 
 def pair_vectors(pairs: ImagePairs, hood, weight) -> np.ndarray:
@@ -54,10 +67,11 @@ class ImageGradientRows:
         if self._cached is not None and self._cached[0] == key:
             return self._cached[1], self._cached[2]
         hood = sim.neighbourhood("gradient")
-        rows = sim.gradient.matrix_rows(hood, sim.fluid, sim.carries)
         images = sim.boundary.images(sim)
         extra = None
-        if images is not None:  # with eq. 4's plain pairs only (scheme/build.py refuses others)
+        if images is None:
+            rows = sim.gradient.matrix_rows(hood, sim.fluid, sim.carries)
+        else:  # with eq. 4's plain pairs only (scheme/build.py refuses others)
             pairs = images.within(hood.re)
             count, dim = hood.position.shape
             vector = pair_vectors(pairs, hood, weight)
@@ -65,7 +79,14 @@ class ImageGradientRows:
             fluid_owned = sim.fluid[pairs.owner]
             wall_pairs, wall_vector = pairs.select(~fluid_owned), vector[~fluid_owned]
             pairs, vector = pairs.select(fluid_owned), vector[fluid_owned]
-            rows = merged_rows(*rows, pairs.starts(count), pairs.source, vector)
+            image_start = pairs.starts(count)
+            if _takes_room(sim.gradient):  # the rows made with room for the images
+                rows = sim.gradient.matrix_rows(hood, sim.fluid, sim.carries,
+                                                room=np.diff(image_start))
+                fill_image_entries(*rows, image_start, pairs.source, vector)
+            else:
+                rows = merged_rows(*sim.gradient.matrix_rows(hood, sim.fluid, sim.carries),
+                                   image_start, pairs.source, vector)
             head = np.column_stack([np.bincount(pairs.owner, weights=vector[:, d] * pairs.head,
                                                 minlength=count) for d in range(dim)])
             extra = ImageRows(pairs, vector, head, wall_pairs, wall_vector)
