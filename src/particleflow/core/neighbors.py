@@ -6,6 +6,10 @@ one range each), writing into a per-particle buffer. The lists are sorted by par
 (so matrix rows come out sorted) and exclude the particle itself: the pair relation is
 symmetric, so scattering each i into its neighbours' lists in ascending i writes every list
 sorted, with no sort (an insertion sort was 40 % of the search; docs/performance.md).
+
+:class:`SkinLists` searches a skin farther and serves later steps by cutting those lists to the
+radius at their positions, until a particle has moved half the skin: the same lists as a
+search there, for a third of its cost.
 """
 
 from __future__ import annotations
