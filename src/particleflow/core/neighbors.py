@@ -9,7 +9,7 @@ sorted, with no sort (an insertion sort was 40 % of the search; docs/performance
 
 :class:`SkinLists` searches a skin farther and serves later steps by cutting those lists to the
 radius at their positions, until a particle has moved half the skin: the same lists as a
-search there, for a third of its cost.
+search there, for about 40 % of its cost.
 """
 
 from __future__ import annotations
