@@ -177,7 +177,7 @@ def _owner_pairs(i, found, buffer, position, image_position, image_of_slot, reac
     return count
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, parallel=True)
 def image_pairs_search(position, image_position, image_of_slot, carriers, slot_of, owners,
                        indptr, indices, reach, tiny):
     """The (owner, image) pairs closer than ``reach`` and farther than ``tiny``, sorted by
@@ -188,28 +188,35 @@ def image_pairs_search(position, image_position, image_of_slot, carriers, slot_o
     ``image_of_slot[g, s]``: the image of carrier slot s in group g (a wall, then the
     corners), -1 for none, the images numbered group by group in slot order; ``slot_of``: a
     particle's carrier slot or -1; ``owners``: the carrier slots that may own pairs,
-    ascending. Returns the owners (particle indices) and the images."""
+    ascending. Returns the owners (particle indices) and the images.
+
+    The owners go in chunks, one thread each with its own candidate buffer, counted and then
+    written at their place: the same pairs in the same order as one pass."""
     reach2, tiny2 = reach * reach, tiny * tiny
     widest = 1
     for a in range(owners.size):
         i = carriers[owners[a]]
         widest = max(widest, indptr[i + 1] - indptr[i] + 1)
-    buffer = np.empty(widest, dtype=np.int64)
-    start = np.zeros(owners.size + 1, dtype=np.int64)
+    chunks = min(owners.size, 64)
+    count = np.zeros(owners.size + 1, dtype=np.int64)
     none = np.empty(0, dtype=np.int64)
-    for a in range(owners.size):
-        i = carriers[owners[a]]
-        found = _candidate_slots(i, owners[a], slot_of, indptr, indices, buffer)
-        start[a + 1] = start[a] + _owner_pairs(i, found, buffer, position, image_position,
-                                               image_of_slot, reach2, tiny2, none, none, 0,
-                                               False)
+    for c in nb.prange(chunks):
+        buffer = np.empty(widest, dtype=np.int64)
+        for a in range(c * owners.size // chunks, (c + 1) * owners.size // chunks):
+            i = carriers[owners[a]]
+            found = _candidate_slots(i, owners[a], slot_of, indptr, indices, buffer)
+            count[a + 1] = _owner_pairs(i, found, buffer, position, image_position,
+                                        image_of_slot, reach2, tiny2, none, none, 0, False)
+    start = np.cumsum(count)
     owner_out = np.empty(start[owners.size], dtype=np.int64)
     image_out = np.empty(start[owners.size], dtype=np.int64)
-    for a in range(owners.size):
-        i = carriers[owners[a]]
-        found = _candidate_slots(i, owners[a], slot_of, indptr, indices, buffer)
-        _owner_pairs(i, found, buffer, position, image_position, image_of_slot, reach2, tiny2,
-                     owner_out, image_out, start[a], True)
+    for c in nb.prange(chunks):
+        buffer = np.empty(widest, dtype=np.int64)
+        for a in range(c * owners.size // chunks, (c + 1) * owners.size // chunks):
+            i = carriers[owners[a]]
+            found = _candidate_slots(i, owners[a], slot_of, indptr, indices, buffer)
+            _owner_pairs(i, found, buffer, position, image_position, image_of_slot, reach2,
+                         tiny2, owner_out, image_out, start[a], True)
     return owner_out, image_out
 
 
