@@ -70,6 +70,18 @@ class ImagePairs:
         return even + share * self.divergence_term(vector, velocity)
 
 
+@nb.njit(cache=True, inline="always")
+def _append_images(i, slot, own, column, vector, image_start, image_column, image_vector):
+    """Particle i's image entries written from ``slot`` on, their vectors added to its own
+    entry (at ``own``) in pair order."""
+    for e in range(image_start[i], image_start[i + 1]):
+        column[slot] = image_column[e]
+        for d in range(vector.shape[1]):
+            vector[slot, d] = image_vector[e, d]
+            vector[own, d] += image_vector[e, d]
+        slot += 1
+
+
 @nb.njit(cache=True)
 def merged_rows(start, column, vector, image_start, image_column, image_vector):
     """G by rows with the image pairs appended to each particle's row: an image entry's
@@ -94,12 +106,8 @@ def merged_rows(start, column, vector, image_start, image_column, image_vector):
             for d in range(dim):
                 merged_vector[slot, d] = vector[e, d]
             slot += 1
-        for e in range(image_start[i], image_start[i + 1]):
-            merged_column[slot] = image_column[e]
-            for d in range(dim):
-                merged_vector[slot, d] = image_vector[e, d]
-                merged_vector[own, d] += image_vector[e, d]
-            slot += 1
+        _append_images(i, slot, own, merged_column, merged_vector, image_start, image_column,
+                       image_vector)
     return merged_start, merged_column, merged_vector
 
 
@@ -109,18 +117,11 @@ def fill_image_entries(start, column, vector, image_start, image_column, image_v
     (the gradient's ``matrix_rows(..., room)``) get those entries there, and the images'
     vectors join each row's own entry after its pairs', in the merge's order, so the arrays
     are the merge's to the bit without its copy of every row. Each row by one thread."""
-    dim = vector.shape[1]
     rows = np.flatnonzero(image_start[1:] > image_start[:-1])
     for t in nb.prange(rows.size):
         i = rows[t]
-        own = start[i]
-        slot = start[i + 1] - (image_start[i + 1] - image_start[i])
-        for e in range(image_start[i], image_start[i + 1]):
-            column[slot] = image_column[e]
-            for d in range(dim):
-                vector[slot, d] = image_vector[e, d]
-                vector[own, d] += image_vector[e, d]
-            slot += 1
+        _append_images(i, start[i + 1] - (image_start[i + 1] - image_start[i]), start[i],
+                       column, vector, image_start, image_column, image_vector)
 
 
 @nb.njit(parallel=True)  # cached through core.specialise
