@@ -122,3 +122,25 @@ def test_a_surface_pressure_follows_a_neighbour_continuously(name):
         values.append((found @ pressure)[sim.pressure_row[middle]])
     assert values[0] > 0.0
     assert abs(values[1] - values[0]) < 1e-3 * values[0]
+
+
+def test_extrapolated_rows_are_canonical_whatever_the_neighbours_order():
+    # the compiled rows come out in column order straight from index-ordered lists; lists in
+    # another order (a plugin's search) are sorted after, as a COO's conversion would
+    sim = _still_water(["components.surface_pressure.type=extrapolated"], 0.1, 3)
+    rows, surface, dirichlet = _rows(sim)
+    ordered = sim.surface_pressure.extrapolation(sim, surface, dirichlet)
+    lists = sim.neighbors
+    reversed_indices = np.concatenate([lists.of(i)[::-1] for i in range(lists.indptr.size - 1)])
+    sim.neighbors = type(lists)(lists.indptr, reversed_indices.astype(lists.indices.dtype),
+                                lists.radius)
+    shuffled = sim.surface_pressure.extrapolation(sim, surface, dirichlet)
+    for found in (ordered, shuffled):
+        assert found.has_canonical_format
+        assert all((np.diff(found.indices[found.indptr[r]:found.indptr[r + 1]]) > 0).all()
+                   for r in range(rows.size))
+    assert np.array_equal(ordered.indptr, shuffled.indptr)
+    assert np.array_equal(ordered.indices, shuffled.indices)
+    # the sums over a row's pairs run in the other order: equal to round-off
+    assert np.allclose(ordered.data, shuffled.data, rtol=1e-12, atol=0.0)
+    assert surface.sum() > 0 and (ordered.indptr[1:] - ordered.indptr[:-1] > 1).any()

@@ -1,6 +1,7 @@
 """The free surface half a spacing beyond the surface particles: their pressure extrapolated
 from the fluid beneath, linearly to p = 0 at the surface."""
 
+import numba as nb
 import numpy as np
 import scipy.sparse as sp
 
@@ -55,33 +56,96 @@ class ExtrapolatedSurfacePressure(SurfacePressure):
         indptr, cols, weights = specialise(weight_rows, sim.kernel.weight)(
             position, sim.neighbors.indptr, sim.neighbors.indices, surface, sim.carries,
             s.radii["number_density"])
-        owner = np.repeat(np.arange(state.count), np.diff(indptr))
-        offset = position[cols] - position[owner]
-        distance = np.sqrt((offset * offset).sum(axis=1))
-        along = offset * (np.where(dirichlet[cols], 0.0, weights)
-                          / np.maximum(distance, 1e-300))[:, None]
-        # summed per axis in pair order, as np.add.at sums (six times its speed)
-        inward = np.stack([np.bincount(owner, weights=along[:, d], minlength=state.count)
-                           for d in range(position.shape[1])], axis=1)
-        length = np.sqrt((inward * inward).sum(axis=1))
-        inward /= np.where(length > 0.0, length, 1.0)[:, None]
         zeta_s = self.surface_distance * s.spacing
-        zeta = zeta_s + np.einsum("ed,ed->e", offset, inward[owner])
-        taper = np.clip((zeta - 2.0 * zeta_s) / (0.5 * s.spacing), 0.0, 1.0)
-        beneath = sim.fluid[cols] & ~surface[cols] & ~dirichlet[cols] & (zeta > 0.0)
-        use = beneath & (taper > 0.0)
-        least = 0.5 * np.bincount(owner, weights=np.where(beneath, weights, 0.0),
-                                  minlength=state.count)
-        weights = np.where(use, weights * taper, 0.0)
-        total = np.bincount(owner, weights=weights, minlength=state.count)
-        norm = np.maximum(total, least)
-        share = weights * zeta_s / np.where(use, zeta, 1.0) / np.where(norm > 0.0, norm,
-                                                                        1.0)[owner]
-        keep = np.flatnonzero(~surface[rows] & ~dirichlet[rows])
-        pairs = np.flatnonzero(use)
-        row_of = sim.pressure_row
-        return sp.csr_matrix(
-            (np.concatenate([np.ones(keep.size), share[pairs]]),
-             (np.concatenate([keep, row_of[owner[pairs]]]),
-              np.concatenate([keep, row_of[cols[pairs]]]))),
-            shape=(rows.size, rows.size))
+        indptr, cols, data, canonical = _extrapolation_rows(
+            position, indptr, cols, weights, surface, dirichlet, sim.fluid, rows,
+            sim.pressure_row, zeta_s, s.spacing)
+        matrix = sp.csr_matrix((data, cols, indptr), shape=(rows.size, rows.size))
+        if not canonical:  # neighbour lists out of index order: as a COO's conversion sorts
+            matrix.sort_indices()
+        return matrix
+
+
+@nb.njit(cache=True)
+def _extrapolation_rows(position, pair_indptr, pair_cols, weights, surface, dirichlet, fluid,
+                        rows, row_of, zeta_s, spacing):
+    """The CSR rows (over the PPE's rows) of the extrapolation: 1 on the diagonal of a row
+    neither surface nor Dirichlet, P_s's shares of its neighbours beneath on a surface row,
+    nothing on a Dirichlet row. ``pair_*``, ``weights``: the surface particles' kernel weights
+    to their pressure-carrying neighbours (particles by particles). Each sum runs over a
+    particle's pairs in their order, as the array version's bincount did, so the bits are
+    those of that version. Returns ``(indptr, columns, data, canonical)``, canonical when every
+    row's columns increase."""
+    count, dim = position.shape[0], position.shape[1]
+    use = np.zeros(pair_cols.size, dtype=np.bool_)
+    share = np.zeros(pair_cols.size)
+    inward = np.zeros(dim)
+    offset = np.zeros(dim)
+    for s in range(count):
+        if pair_indptr[s] == pair_indptr[s + 1]:
+            continue
+        inward[:] = 0.0
+        for k in range(pair_indptr[s], pair_indptr[s + 1]):
+            j = pair_cols[k]
+            distance = 0.0
+            for d in range(dim):
+                offset[d] = position[j, d] - position[s, d]
+                distance += offset[d] * offset[d]
+            along = (0.0 if dirichlet[j] else weights[k]) / max(np.sqrt(distance), 1e-300)
+            for d in range(dim):
+                inward[d] += offset[d] * along
+        length = 0.0
+        for d in range(dim):
+            length += inward[d] * inward[d]
+        length = np.sqrt(length)
+        for d in range(dim):
+            inward[d] /= length if length > 0.0 else 1.0
+        least = 0.0
+        total = 0.0
+        for k in range(pair_indptr[s], pair_indptr[s + 1]):
+            j = pair_cols[k]
+            depth = 0.0
+            for d in range(dim):
+                depth += (position[j, d] - position[s, d]) * inward[d]
+            zeta = zeta_s + depth
+            taper = min(max((zeta - 2.0 * zeta_s) / (0.5 * spacing), 0.0), 1.0)
+            beneath = fluid[j] and not surface[j] and not dirichlet[j] and zeta > 0.0
+            use[k] = beneath and taper > 0.0
+            if beneath:
+                least += weights[k]
+            if use[k]:
+                share[k] = weights[k] * taper
+                total += share[k]
+                share[k] = share[k] * zeta_s / zeta
+        norm = max(total, 0.5 * least)
+        for k in range(pair_indptr[s], pair_indptr[s + 1]):
+            if use[k]:
+                share[k] /= norm if norm > 0.0 else 1.0
+    indptr = np.zeros(rows.size + 1, dtype=np.int64)
+    for r in range(rows.size):
+        p = rows[r]
+        size = 0
+        if not surface[p] and not dirichlet[p]:
+            size = 1
+        elif surface[p]:
+            for k in range(pair_indptr[p], pair_indptr[p + 1]):
+                size += use[k]
+        indptr[r + 1] = indptr[r] + size
+    cols = np.empty(indptr[rows.size], dtype=np.int64)
+    data = np.empty(indptr[rows.size])
+    canonical = True
+    for r in range(rows.size):
+        p = rows[r]
+        slot = indptr[r]
+        if not surface[p] and not dirichlet[p]:
+            cols[slot] = r
+            data[slot] = 1.0
+        elif surface[p]:
+            for k in range(pair_indptr[p], pair_indptr[p + 1]):
+                if use[k]:
+                    cols[slot] = row_of[pair_cols[k]]
+                    data[slot] = share[k]
+                    if slot > indptr[r] and cols[slot] <= cols[slot - 1]:
+                        canonical = False
+                    slot += 1
+    return indptr, cols, data, canonical
