@@ -177,12 +177,16 @@ def test_boundary_fluid_carries_pressure_and_layers_fill_the_radius(name):
     assert walls >= 1 and walls + dummies + 1 > 3.1
 
 
-def _wall_inputs(position, number_density, kind, n0, reach):
-    """A boundary's bundle on hand-placed particles, reach test as the surface stage has it."""
+def _wall_inputs(position, number_density, kind, n0, reach, fluid_surface=None):
+    """A boundary's bundle on hand-placed particles, reach tests as the surface stage has
+    them (no surface known unless ``fluid_surface`` is given)."""
     neighbors = find_neighbors(position, reach)
+    kernel = component("kernel", "nonsingular")
+    surface_in_reach = None if fluid_surface is None else (
+        lambda: neighbours_of(position, neighbors, reach, kernel, fluid_surface))
     return WallInputs(number_density, kind, n0,
-                      lambda: neighbours_of(position, neighbors, reach,
-                                            component("kernel", "nonsingular"), kind == FLUID))
+                      lambda: neighbours_of(position, neighbors, reach, kernel, kind == FLUID),
+                      surface_in_reach)
 
 
 @pytest.mark.parametrize("name", registered("boundary"))
@@ -223,6 +227,27 @@ def test_a_wall_particle_dries_by_its_models_test(name, test):
         assert np.asarray(waterline).tolist() == [False, True, False, False]
     else:
         assert waterline is None
+
+
+@pytest.mark.parametrize("name", ["wall-dummy", "mirror"])
+@pytest.mark.parametrize("waterline_test", ["near-surface", "short"])
+def test_a_wall_short_of_neighbours_under_water_is_no_waterline(name, waterline_test):
+    # two walls short of n0 with fluid in reach: one beside a free-surface particle (the
+    # waterline), one beside interior fluid only (a plate's face in sparse flow under water):
+    # 'near-surface' keeps the second an unknown, 'short' puts both at the waterline
+    boundary = component("boundary", name, waterline_test=waterline_test)
+    reach = 2.1 * SPACING
+    kind = np.array([FLUID, WALL, FLUID, WALL], dtype=np.int8)
+    position = np.array([[0.0, 0.0], [1.0, 0.0], [10.0, 0.0], [11.0, 0.0]]) * SPACING
+    surface = np.array([True, False, False, False])
+    inputs = _wall_inputs(position, np.array([5.0, 5.0, 11.0, 5.0]), kind, 10.0, reach,
+                          surface)
+    if name == "mirror":  # its waterline is the plates' only: make both walls plate particles
+        boundary._plates = kind == WALL
+    assert not np.asarray(boundary.dry(inputs)).any()
+    assert np.asarray(boundary.waterline(inputs)).tolist() == (
+        [False, True, False, False] if waterline_test == "near-surface"
+        else [False, True, False, True])
 
 
 @pytest.mark.parametrize("name", registered("boundary"))

@@ -5,6 +5,7 @@
     python tools/plot_validation.py peaks RUNDIR [--omega 5.39] [--smooth 0.01]
     python tools/plot_validation.py alternation RUNDIR [--probe P1] [--window 0.5]
     python tools/plot_validation.py summary RUNDIR [RUNDIR ...] --labels A B [--after 2.33] [--smooth 0.01]
+    python tools/plot_validation.py noise RUNDIR [RUNDIR ...] [--labels A B] [--after 2.33] [--smooth 0.01]
     python tools/plot_validation.py snapshots RUNDIR [RUNDIR ...] --labels A B --time 5.4 --out PNG
     python tools/plot_validation.py difference RUNDIR_A RUNDIR_B [--smooth 0.01] [--window 0.5]
 
@@ -15,7 +16,9 @@ window, the mean pressure at a probe and how much it alternates from step to ste
 |P_k - (P_{k-1} + P_{k+1})/2| over the window; probes.csv holds every step); ``difference``
 prints, per time window, how far two runs of the same case have moved apart at each probe (the
 largest |a - b| against the largest |a|): two settings whose difference grows like that of two
-runs differing only by round-off are the same physics.
+runs differing only by round-off are the same physics. ``noise`` prints, per run and pressure
+probe, the rms of the raw record about its moving mean, the largest moving mean and raw value
+and their ratio: the noise a moving mean hides, which need not alternate step by step.
 """
 
 from __future__ import annotations
@@ -27,7 +30,8 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from particleflow.analysis.run_metrics import alternation as alternation_index, moving_mean
+from particleflow.analysis.run_metrics import (alternation as alternation_index, moving_mean,
+                                                probe_noise)
 from particleflow.io.probe_table import read_probes
 from particleflow.io.run_folder import RunFolder
 
@@ -202,6 +206,28 @@ def summary(args) -> None:
         print(f"| {label} | " + " | ".join(cells) + " |")
 
 
+def noise(args) -> None:
+    """One row per run: for each pressure probe after ``--after`` s, the rms of raw minus its
+    ``--smooth`` s moving mean (Pa), the largest moving mean and raw value (kPa) and their
+    ratio (a markdown table): what a moving mean hides, on the raw values."""
+    labels = args.labels or [Path(r).name for r in args.runs]
+    names = [p["name"] for p in _manifest(args.runs[0])["case"]["probes"]
+             if p["type"] == "pressure"]
+    names = [n for n in (args.probes or names) if n in names]
+    print("| run | " + " | ".join(f"{n} rms (Pa) / {args.smooth * 1e3:g} ms max / raw max (kPa) "
+                                   f"/ ratio" for n in names) + " |")
+    print("|---" * (len(names) + 1) + "|")
+    for label, run in zip(labels, args.runs):
+        table = read_probes(run)
+        cells = []
+        for name in names:
+            rms, mean_peak, raw_peak = probe_noise(table["time"], table[name], args.smooth,
+                                                   args.after)
+            cells.append(f"{rms:.0f} / {mean_peak / 1e3:.2f} / {raw_peak / 1e3:.2f} / "
+                         f"{raw_peak / mean_peak:.2f}")
+        print(f"| {label} | " + " | ".join(cells) + " |")
+
+
 def snapshots(args) -> None:
     """The snapshot nearest ``--time`` of each run, side by side, coloured by pressure."""
     import meshio
@@ -248,6 +274,13 @@ def main(argv=None) -> int:
     rows.add_argument("--after", type=float, default=0.0, help="s")
     rows.add_argument("--smooth", type=float, default=0.0, help="moving-average window, s")
     rows.set_defaults(handler=summary)
+    spread = commands.add_parser("noise")
+    spread.add_argument("runs", nargs="+")
+    spread.add_argument("--labels", nargs="+")
+    spread.add_argument("--probes", nargs="+", help="pressure probes (default: all)")
+    spread.add_argument("--after", type=float, default=0.0, help="s")
+    spread.add_argument("--smooth", type=float, default=0.01, help="moving-average window, s")
+    spread.set_defaults(handler=noise)
     pair = commands.add_parser("difference")
     pair.add_argument("runs", nargs=2)
     pair.add_argument("--smooth", type=float, default=0.0, help="moving-average window, s")

@@ -30,6 +30,26 @@ def moving_mean(time: np.ndarray, values: np.ndarray, seconds: float) -> np.ndar
     return np.convolve(values, np.ones(steps) / steps, "same")
 
 
+def probe_noise(time: np.ndarray, values: np.ndarray, seconds: float = 0.01,
+                after: float = 0.0) -> tuple[float, float, float]:
+    """How far a raw probe record strays from its own ``seconds`` moving mean after ``after``:
+    ``(rms, mean_peak, raw_peak)``, the root mean square of raw minus mean (Pa: the noise
+    a moving mean hides), the largest moving mean and the largest raw value. The record's first
+    and last window are left out, where the centred mean runs off its ends."""
+    time, values = np.asarray(time, dtype=float), np.asarray(values, dtype=float)
+    mean = moving_mean(time, values, seconds)
+    steps = max(1, int(round(seconds / np.median(np.diff(time))))) if values.size > 1 else 0
+    keep = time >= after
+    keep[:steps] = False
+    keep[max(values.size - steps, 0):] = False
+    if not keep.any():
+        raise ValueError(f"no samples after t = {after} s beyond the first and last "
+                         f"{seconds} s window")
+    residual = values[keep] - mean[keep]
+    return (float(np.sqrt(np.mean(residual * residual))), float(mean[keep].max()),
+            float(values[keep].max()))
+
+
 def run_metrics(folder: str | Path, after: float = 0.0, smooth: float = 0.0) -> dict:
     """Peak pressure per pressure probe (Pa), largest elevation per gauge (m), whether the
     liquid reached a closed roof, mean PPE iterations, median ms per step and wall time.

@@ -77,6 +77,9 @@ class WallInputs:
     #: (the larger of the gradient's and the Laplacian's radii; farther fluid does not feel
     #: it); a pass over the pairs, made once a step and only when asked for
     fluid_in_reach: "callable"
+    #: () -> (N,) bool: particles with one of this step's free-surface fluid particles within
+    #: that reach (None: not known, as for a caller without a surface)
+    surface_in_reach: "callable | None" = None
 
 
 @dataclass

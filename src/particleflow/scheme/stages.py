@@ -86,7 +86,9 @@ def surface(sim) -> None:
     walls = WallInputs(state.number_density, state.kind, sim.n0["number_density"],
                        # cached: a model may ask in its dry and its waterline test alike
                        functools.cache(lambda: neighbours_of(state.position, sim.neighbors,
-                                                             reach, sim.kernel, sim.fluid)))
+                                                             reach, sim.kernel, sim.fluid)),
+                       functools.cache(lambda: neighbours_of(state.position, sim.neighbors,
+                                                             reach, sim.kernel, fluid_surface)))
     dry_walls = np.asarray(sim.boundary.dry(walls), dtype=np.bool_)
     waterline = sim.boundary.waterline(walls)
     sim.waterline = (np.zeros(state.count, dtype=np.bool_) if waterline is None

@@ -38,6 +38,7 @@ class MirrorBoundary(WallDummyBoundary):
     # the plates' particles at the waterline (n below dry_ratio n0 with fluid in reach); the
     # plates' carrying layers (and the tank's layers that show the images' pressure)
     params = {"dry_ratio": WallDummyBoundary.params["dry_ratio"],
+              "waterline_test": WallDummyBoundary.params["waterline_test"],
               "pressure_layers": WallDummyBoundary.params["pressure_layers"]}
     dry_test = "waterline"  # for the plates' particles, as wall-dummy's
     needs_images = True

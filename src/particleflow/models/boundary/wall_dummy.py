@@ -36,6 +36,12 @@ class WallDummyBoundary(Boundary):
         "dry_ratio": Param(0.97, "below this times n0 a wall particle is at the waterline "
                                  "('waterline') or dry ('number-density')",
                            low=0.0, high=1.0),
+        "waterline_test": Param("short", "which wet wall particles with n < dry_ratio n0 are "
+                                         "at the waterline (dry_test 'waterline'): 'short' "
+                                         "(every one) or 'near-surface' (those with a "
+                                         "free-surface fluid particle within the reach of "
+                                         "their pressure)",
+                                kind=str, choices=("short", "near-surface")),
         "pressure_layers": Param(0, "wall layers whose pressure the PPE solves for and the "
                                     "gradient uses, the rest being dummies; 0: as many as the "
                                     "gradient's radius reaches from the fluid next to the wall",
@@ -59,7 +65,14 @@ class WallDummyBoundary(Boundary):
     def waterline(self, inputs):
         if self.dry_test != "waterline":
             return None
-        return self._short(inputs) & self._reached(inputs)
+        found = self._short(inputs) & self._reached(inputs)
+        if self.waterline_test == "near-surface" and inputs.surface_in_reach is not None:
+            # under water a wall particle is short of neighbours where the fluid beside it is
+            # sparse (a plate's face in the flow around its tip), not at a waterline; taking
+            # the surface's pressure there (0 for most) made most of a submerged plate's noise
+            # (docs/validation.md, "Where the baffled tanks' noise is made")
+            found &= inputs.surface_in_reach()
+        return found
 
     def carries_pressure(self, kind):
         return kind != DUMMY
