@@ -7,6 +7,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ...core.errors import CaseError
+from ...core.params import Param
 from ...core.images import ImagePairs, image_pairs_search, reflected_images
 from ...core.state import FLUID, WALL
 from .wall_dummy import WallDummyBoundary
@@ -39,7 +40,12 @@ class MirrorBoundary(WallDummyBoundary):
     # plates' carrying layers (and the tank's layers that show the images' pressure)
     params = {"dry_ratio": WallDummyBoundary.params["dry_ratio"],
               "waterline_test": WallDummyBoundary.params["waterline_test"],
-              "pressure_layers": WallDummyBoundary.params["pressure_layers"]}
+              "pressure_layers": WallDummyBoundary.params["pressure_layers"],
+              "plate_core": Param("unknown", "the pressure of a plate's core (carrying "
+                                             "particles with no fluid lattice site beside "
+                                             "them): 'unknown' (PPE unknowns) or 'extrapolated' "
+                                             "(their face neighbours' plus the head between)",
+                                  kind=str, choices=("unknown", "extrapolated"))}
     dry_test = "waterline"  # for the plates' particles, as wall-dummy's
     needs_images = True
 
@@ -50,6 +56,8 @@ class MirrorBoundary(WallDummyBoundary):
         self._plates = None  # the baffle plates' particles, by index
         self._images = None  # (step key, ImagePairs)
         self._points = None  # the images: (source, position, head)
+        self._spacing = None
+        self._core = None  # (core particles, their sources, each source's share), by index
 
     def configure(self, geometry: dict, spacing: float) -> None:
         """Take the tank's walls: x = 0 and x = width, y = 0, y = height with a roof."""
@@ -61,6 +69,7 @@ class MirrorBoundary(WallDummyBoundary):
         axes, wheres, inwards = zip(*planes)
         self._planes = (np.array(axes, dtype=np.int64), np.array(wheres), np.array(inwards))
         self._extent = (float(tank["width"]), float(tank["height"]))
+        self._spacing = float(spacing)
 
     def carries_pressure(self, kind):
         return kind == FLUID
@@ -76,7 +85,35 @@ class MirrorBoundary(WallDummyBoundary):
                   & (reference[:, 1] > 0.0) & (reference[:, 1] < height))
         self._plates = (state.kind == WALL) & inside
         self._images = self._points = None  # indexed by particle: stale once particles go
+        self._core = plate_core(reference, state.face, self._plates, self._spacing, width)
         return (state.kind == FLUID) | self._plates
+
+    def pressure_extrapolation(self, sim, dirichlet):
+        """With ``plate_core = "extrapolated"``: (T, h) over the pressure rows, T the identity
+        but on the plates' core rows, which take the mean of their sources' pressures plus the
+        head rho (g - a) . (r_core - r_source); a Dirichlet source (dry, P = 0) adds its head
+        only. None otherwise, or without a core."""
+        if self.plate_core != "extrapolated" or self._core is None or not self._core[0].size:
+            return None
+        import scipy.sparse as sp
+
+        state, s = sim.state, sim.settings
+        core, source, share = self._core
+        rows, row_of = sim.pressure_particles, sim.pressure_row
+        acceleration = sim.motion.acceleration(state.time + s.dt,
+                                               state.reference_position[core])
+        across = state.position[core] - state.position[source]
+        head = share * s.density * np.einsum("ed,ed->e", s.gravity - acceleration, across)
+        h = np.bincount(row_of[core], weights=head, minlength=rows.size)
+        extrapolated = np.zeros(rows.size, dtype=np.bool_)
+        extrapolated[row_of[core]] = True
+        own = np.flatnonzero(~extrapolated)
+        live = ~dirichlet[source]
+        T = sp.csr_matrix(
+            (np.concatenate([np.ones(own.size), share[live]]),
+             (np.concatenate([own, row_of[core[live]]]),
+              np.concatenate([own, row_of[source[live]]]))), shape=(rows.size, rows.size))
+        return T, h
 
     def dry(self, inputs):
         dry = super().dry(inputs)
@@ -213,3 +250,37 @@ class MirrorBoundary(WallDummyBoundary):
                             minlength=walls.size)
         state.pressure[walls] = np.where(total > 0.0, value / np.where(total > 0, total, 1),
                                          0.0)
+
+
+def plate_core(reference, face, plates, spacing, width):
+    """The plates' core: carrying plate particles whose four lattice sites at one spacing are
+    all plate or beyond the side walls (no fluid can stand beside them), each with its sources,
+    the non-core plate particles at those sites on its own face (face +-2, a middle row laid
+    out for one face, takes the +-1 row of that face; a tip particle, face 0, the face-0
+    ones), every source a share of 1 / their count. Returns (core, source, share), one entry
+    per (core, source) pair, indices by particle; empty without plates."""
+    empty = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0))
+    members = np.flatnonzero(plates)
+    if members.size == 0 or spacing is None:
+        return empty
+    at = reference[members]
+    tree = cKDTree(at)
+    steps = spacing * np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
+    tolerance = 0.1 * spacing
+    beside = [tree.query_ball_point(at + step, tolerance) for step in steps]
+    outside = [(at[:, 0] + step[0] <= 0.0) | (at[:, 0] + step[0] >= width) for step in steps]
+    is_core = np.ones(members.size, dtype=np.bool_)
+    for found, out in zip(beside, outside):
+        is_core &= np.array([len(f) > 0 for f in found]) | out
+    own_face = {2: 1, -2: -1, 0: 0}
+    pairs = []
+    for a in np.flatnonzero(is_core):
+        wanted = own_face.get(int(face[members[a]]))
+        sources = sorted({members[b] for found in beside for b in found[a]
+                          if not is_core[b] and int(face[members[b]]) == wanted})
+        pairs += [(members[a], b, 1.0 / len(sources)) for b in sources]
+    if not pairs:
+        return empty
+    core, source, share = zip(*pairs)
+    return (np.array(core, dtype=np.int64), np.array(source, dtype=np.int64),
+            np.array(share))
