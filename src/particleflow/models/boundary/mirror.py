@@ -253,7 +253,7 @@ class MirrorBoundary(WallDummyBoundary):
 
 
 def plate_core(reference, face, plates, spacing, width):
-    """The plates' core: carrying plate particles whose four lattice sites at one spacing are
+    """The plates' core: carrying plate particles whose lattice sites at one spacing are
     all plate or beyond the side walls (no fluid can stand beside them), each with its sources,
     the non-core plate particles at those sites on its own face (face +-2, a middle row laid
     out for one face, takes the +-1 row of that face; a tip particle, face 0, the face-0
@@ -265,7 +265,7 @@ def plate_core(reference, face, plates, spacing, width):
         return empty
     at = reference[members]
     tree = cKDTree(at)
-    steps = spacing * np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
+    steps = spacing * np.vstack([np.eye(at.shape[1]), -np.eye(at.shape[1])])
     tolerance = 0.1 * spacing
     beside = [tree.query_ball_point(at + step, tolerance) for step in steps]
     outside = [(at[:, 0] + step[0] <= 0.0) | (at[:, 0] + step[0] >= width) for step in steps]
