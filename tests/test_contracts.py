@@ -11,7 +11,7 @@ from particleflow.core.interfaces import (FAMILIES, CollisionInputs, Neighbourho
                                          SurfaceInputs, WallInputs)
 from particleflow.core.lattice import (laplacian_lambda, reference_number_density,
                                        surface_vector_norm)
-from particleflow.core.loops import neighbours_of, number_density
+from particleflow.core.loops import neighbours_of, number_density, surface_neighbours
 from particleflow.core.sparse import FactoredMatrix
 from particleflow.core.state import DUMMY, FLUID, WALL
 
@@ -182,11 +182,15 @@ def _wall_inputs(position, number_density, kind, n0, reach, fluid_surface=None):
     them (no surface known unless ``fluid_surface`` is given)."""
     neighbors = find_neighbors(position, reach)
     kernel = component("kernel", "nonsingular")
-    surface_in_reach = None if fluid_surface is None else (
-        lambda: neighbours_of(position, neighbors, reach, kernel, fluid_surface))
+    surface_in_reach = surface_weight = None
+    if fluid_surface is not None:
+        surface_in_reach = lambda: neighbours_of(position, neighbors, reach, kernel,  # noqa: E731
+                                                 fluid_surface)
+        surface_weight = lambda: surface_neighbours(position, neighbors, reach,  # noqa: E731
+                                                    kernel, fluid_surface, SPACING)
     return WallInputs(number_density, kind, n0,
                       lambda: neighbours_of(position, neighbors, reach, kernel, kind == FLUID),
-                      surface_in_reach)
+                      surface_in_reach, surface_weight)
 
 
 @pytest.mark.parametrize("name", registered("boundary"))
@@ -248,6 +252,31 @@ def test_a_wall_short_of_neighbours_under_water_is_no_waterline(name, waterline_
     assert np.asarray(boundary.waterline(inputs)).tolist() == (
         [False, True, False, False] if waterline_test == "near-surface"
         else [False, True, False, True])
+
+
+@pytest.mark.parametrize("name", ["wall-dummy", "mirror"])
+def test_a_soft_waterline_pulls_by_a_share_that_grows_continuously(name):
+    # a short wall particle with a free-surface particle moved in from beyond the reach: no
+    # hard waterline, and a share in [0, 1] that starts from 0 at the reach and grows as the
+    # surface particle comes closer; none for a full wall or without a surface in reach
+    boundary = component("boundary", name, waterline_test="soft")
+    reach = 2.1 * SPACING
+    shares = []
+    for gap in (2.2, 2.09, 1.5, 1.0):
+        kind = np.array([FLUID, WALL, WALL], dtype=np.int8)
+        position = np.array([[0.0, 0.0], [gap, 0.0], [gap, -1.0]]) * SPACING
+        inputs = _wall_inputs(position, np.array([5.0, 8.0, 11.0]), kind, 10.0, reach,
+                              np.array([True, False, False]))
+        if name == "mirror":
+            boundary._plates = kind == WALL
+        assert not np.asarray(boundary.waterline(inputs)).any()
+        share = np.asarray(boundary.waterline_share(inputs))
+        assert share[0] == 0.0 and share[2] == 0.0 and 0.0 <= share[1] <= 1.0
+        shares.append(share[1])
+    assert shares[0] == 0.0 and 0.0 < shares[1] < 0.01 and shares[1] < shares[2] < shares[3]
+    # short by (0.97 - 0.8) / (0.97 - 0.8): the full shortfall at one spacing
+    assert shares[3] == pytest.approx(1.0)
+    assert component("boundary", name, waterline_test="short").waterline_share(inputs) is None
 
 
 @pytest.mark.parametrize("name", registered("boundary"))

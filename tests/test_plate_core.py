@@ -68,3 +68,22 @@ def test_without_plates_or_as_unknowns_there_is_no_extrapolation(core):
     for _ in range(2):
         sim.step()
     assert sim.boundary.pressure_extrapolation(sim, sim.state.surface & ~sim.fluid) is None
+
+
+@pytest.mark.parametrize("options", [
+    ["components.boundary.waterline_test=soft"],
+    ["components.boundary.waterline_test=near-surface",
+     "components.boundary.plate_core=extrapolated"]])
+def test_the_plate_options_keep_a_tank_at_rest_still(options):
+    # a plate whose top row is level with the still water's top row (its top face short of
+    # neighbours, with surface particles in reach): the soft waterline pulls those rows, and
+    # the water stays at rest
+    sim = build_simulation(load_case(EXAMPLES / "sloshing_coarse.toml", [
+        "geometry.tank.baffles.h_over_d=0.95", "geometry.tank.baffles.w_over_L=0.2",
+        "output.progress_every=0", "motion.amplitude=0.0", *options]))
+    for _ in range(100):
+        sim.step()
+    if "soft" in options[0]:
+        assert (sim.wall_share > 0.0).any()
+    speed = np.linalg.norm(sim.state.velocity[sim.fluid], axis=1)
+    assert speed.mean() < 1e-3 and speed.max() < 2e-2

@@ -80,6 +80,9 @@ class WallInputs:
     #: () -> (N,) bool: particles with one of this step's free-surface fluid particles within
     #: that reach (None: not known, as for a caller without a surface)
     surface_in_reach: "callable | None" = None
+    #: () -> (N,) float: sum over those free-surface particles within that reach of
+    #: w(r) / w(l0), as many surface neighbours at one spacing as their weight is worth
+    surface_neighbours: "callable | None" = None
 
 
 @dataclass

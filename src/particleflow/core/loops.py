@@ -46,6 +46,22 @@ def number_density(position, neighbors, re, kernel) -> np.ndarray:
         out)
 
 
+def surface_neighbours(position, neighbors, re, kernel, surface, spacing) -> np.ndarray:
+    """sum_j w(r_ij, re) / w(l0, re) over the ``surface`` particles j within re of each
+    particle: how many surface neighbours at one spacing their weight is worth (0 as the
+    first one enters at re, so it changes continuously as particles move)."""
+    from .specialise import specialise
+    from .templates import scalar_pair_sum, weight_term
+
+    everyone = np.ones(position.shape[0], dtype=np.bool_)
+    out = np.empty(position.shape[0])
+    neighbors = neighbors.within(re, position)
+    scale = 1.0 / kernel.weight(spacing, re)
+    return specialise(scalar_pair_sum, kernel.weight, term=weight_term)(
+        position, position, neighbors.indptr, neighbors.indices, everyone,
+        np.ascontiguousarray(surface, dtype=np.bool_), re, scale, out)
+
+
 @nb.njit(cache=True, inline="always")
 def approach_term(position, velocity, i, j, r2, slope):
     """dw/dr (u_j - u_i) . r_ij / |r_ij|: the rate at which pair (i, j) adds to n_i."""

@@ -27,7 +27,8 @@ import scipy.sparse as sp
 from ..core.errors import SimulationError
 from ..core.interfaces import CollisionInputs, SourceInputs, SurfaceInputs, WallInputs
 from ..core.sparse import FactoredMatrix
-from ..core.loops import neighbours_of, number_density, number_density_rate
+from ..core.loops import (neighbours_of, number_density, number_density_rate,
+                          surface_neighbours)
 from .updates import correction_update, explicit_update
 
 
@@ -88,7 +89,10 @@ def surface(sim) -> None:
                        functools.cache(lambda: neighbours_of(state.position, sim.neighbors,
                                                              reach, sim.kernel, sim.fluid)),
                        functools.cache(lambda: neighbours_of(state.position, sim.neighbors,
-                                                             reach, sim.kernel, fluid_surface)))
+                                                             reach, sim.kernel, fluid_surface)),
+                       lambda: surface_neighbours(state.position, sim.neighbors, reach,
+                                                  sim.kernel, fluid_surface,
+                                                  sim.settings.spacing))
     dry_walls = np.asarray(sim.boundary.dry(walls), dtype=np.bool_)
     waterline = sim.boundary.waterline(walls)
     sim.waterline = (np.zeros(state.count, dtype=np.bool_) if waterline is None
@@ -96,6 +100,13 @@ def surface(sim) -> None:
     state.surface = fluid_surface | dry_walls | sim.waterline
     # a model's soft band: those particles' rows stay free, pulled to P = 0 (pressure stage)
     sim.surface_share = sim.free_surface.band_share(inputs)
+    # a wall model's soft waterline: free rows pulled to the surface's extrapolation
+    share = getattr(sim.boundary, "waterline_share", None)
+    sim.wall_share = None if share is None else share(walls)
+    if sim.wall_share is not None:
+        sim.wall_share = np.where(dry_walls, 0.0, np.asarray(sim.wall_share, dtype=float))
+        sim.surface_share = (sim.wall_share if sim.surface_share is None
+                             else np.maximum(sim.surface_share, sim.wall_share))
 
 
 def _assemble(sim, dirichlet):
@@ -188,12 +199,18 @@ def _band_target(sim, band, fluid_surface, dirichlet):
     extrapolates for particle i as a surface particle (the free-surface model's
     ``band_target = "surface"``), or None: the band is pulled to P = 0. The band's and the
     surface's particles are left out of every target, so t holds only rows beneath both."""
-    if getattr(sim.free_surface, "band_target", "zero") != "surface":
+    to_surface = getattr(sim.free_surface, "band_target", "zero") == "surface"
+    walls = getattr(sim, "wall_share", None)
+    walls = None if walls is None else band & (walls > 0.0) & ~sim.fluid
+    if not to_surface and (walls is None or not walls.any()):
         return None
     extrapolated = sim.surface_pressure.extrapolation(sim, (fluid_surface | band) & ~dirichlet,
                                                       dirichlet)
     if extrapolated is None:
         return None
+    if not to_surface:  # the fluid's band rows pulled to P = 0, the soft waterline's to t
+        extrapolated = (sp.diags(walls[sim.pressure_particles].astype(float))
+                        @ extrapolated).tocsr()
     return (sp.identity(extrapolated.shape[0], format="csr") - extrapolated).tocsr()
 
 

@@ -3,6 +3,8 @@ stay walls of pressure-carrying particles."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 from scipy.spatial import cKDTree
 
@@ -39,7 +41,10 @@ class MirrorBoundary(WallDummyBoundary):
     # the plates' particles at the waterline (n below dry_ratio n0 with fluid in reach); the
     # plates' carrying layers (and the tank's layers that show the images' pressure)
     params = {"dry_ratio": WallDummyBoundary.params["dry_ratio"],
-              "waterline_test": WallDummyBoundary.params["waterline_test"],
+              # the plates' waterline soft (measured best for them: docs/validation.md,
+              # "Where the baffled tanks' noise is made"); the tank's walls have none here
+              "waterline_test": replace(WallDummyBoundary.params["waterline_test"],
+                                        default="soft"),
               "pressure_layers": WallDummyBoundary.params["pressure_layers"],
               "plate_core": Param("unknown", "the pressure of a plate's core (carrying "
                                              "particles with no fluid lattice site beside "
@@ -118,6 +123,12 @@ class MirrorBoundary(WallDummyBoundary):
     def dry(self, inputs):
         dry = super().dry(inputs)
         return dry if self._plates is None else dry & self._plates
+
+    def waterline_share(self, inputs):
+        found = super().waterline_share(inputs)
+        if found is None or self._plates is None:
+            return found
+        return np.where(self._plates, found, 0.0)
 
     def waterline(self, inputs):
         found = super().waterline(inputs)

@@ -2,6 +2,8 @@
 
 import math
 
+import numpy as np
+
 from ...core.interfaces import Boundary
 from ...core.params import Param
 from ...core.state import DUMMY, WALL
@@ -38,10 +40,13 @@ class WallDummyBoundary(Boundary):
                            low=0.0, high=1.0),
         "waterline_test": Param("short", "which wet wall particles with n < dry_ratio n0 are "
                                          "at the waterline (dry_test 'waterline'): 'short' "
-                                         "(every one) or 'near-surface' (those with a "
+                                         "(every one), 'near-surface' (those with a "
                                          "free-surface fluid particle within the reach of "
-                                         "their pressure)",
-                                kind=str, choices=("short", "near-surface")),
+                                         "their pressure) or 'soft' (none outright: a free "
+                                         "row pulled to the surface's pressure by a share "
+                                         "that grows with the surface particles' weight "
+                                         "and with the shortfall of n)",
+                                kind=str, choices=("short", "near-surface", "soft")),
         "pressure_layers": Param(0, "wall layers whose pressure the PPE solves for and the "
                                     "gradient uses, the rest being dummies; 0: as many as the "
                                     "gradient's radius reaches from the fluid next to the wall",
@@ -65,6 +70,8 @@ class WallDummyBoundary(Boundary):
     def waterline(self, inputs):
         if self.dry_test != "waterline":
             return None
+        if self.waterline_test == "soft":  # waterline_share's pull instead
+            return np.zeros(inputs.kind.shape, dtype=np.bool_)
         found = self._short(inputs) & self._reached(inputs)
         if self.waterline_test == "near-surface" and inputs.surface_in_reach is not None:
             # under water a wall particle is short of neighbours where the fluid beside it is
@@ -73,6 +80,20 @@ class WallDummyBoundary(Boundary):
             # (docs/validation.md, "Where the baffled tanks' noise is made")
             found &= inputs.surface_in_reach()
         return found
+
+    def waterline_share(self, inputs):
+        """With ``waterline_test = "soft"``: per wet wall particle, how strongly its row is
+        pulled to the surface's extrapolated pressure, min(1, s) x shortfall, s the surface
+        neighbours' weight in units of one at a spacing and the shortfall (dry_ratio - n/n0)
+        / (dry_ratio - 0.8), clipped to [0, 1]: 0 under water and away from the surface,
+        both continuous in the positions. None otherwise."""
+        if (self.dry_test != "waterline" or self.waterline_test != "soft"
+                or inputs.surface_neighbours is None):
+            return None
+        ratio = inputs.number_density / inputs.n0
+        shortfall = np.clip((self.dry_ratio - ratio) / max(self.dry_ratio - 0.8, 1e-9), 0.0, 1.0)
+        near = np.minimum(inputs.surface_neighbours(), 1.0)
+        return np.where(self._reached(inputs), near * shortfall, 0.0)
 
     def carries_pressure(self, kind):
         return kind != DUMMY
