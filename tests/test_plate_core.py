@@ -68,6 +68,8 @@ def test_without_plates_or_as_unknowns_there_is_no_extrapolation(core):
     for _ in range(2):
         sim.step()
     assert sim.boundary.pressure_extrapolation(sim, sim.state.surface & ~sim.fluid) is None
+    if core == "extrapolated":  # the unbaffled tank: no soft waterline, nor its pass
+        assert sim.wall_share is None
 
 
 @pytest.mark.parametrize("options", [

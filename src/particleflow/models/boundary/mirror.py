@@ -125,6 +125,8 @@ class MirrorBoundary(WallDummyBoundary):
         return dry if self._plates is None else dry & self._plates
 
     def waterline_share(self, inputs):
+        if self._plates is not None and not self._plates.any():
+            return None  # no plates: no waterline, and no pass over the pairs for it
         found = super().waterline_share(inputs)
         if found is None or self._plates is None:
             return found
