@@ -292,6 +292,13 @@ def test_boundary_waterline_is_none_or_wet_wall_particles(name):
         assert waterline.dtype == np.bool_ and waterline.shape == kind.shape
         assert not (waterline & (kind != WALL)).any()
         assert not (waterline & np.asarray(boundary.dry(inputs))).any()
+    # a soft waterline's shares: none, or in [0, 1] on wet wall particles only
+    share = boundary.waterline_share(_wall_inputs(position, np.array([5.0, 5.0, 2.0, 5.0]), kind,
+                                                  10.0, reach, kind == FLUID))
+    if share is not None:
+        share = np.asarray(share)
+        assert share.shape == kind.shape and ((share >= 0.0) & (share <= 1.0)).all()
+        assert not (share[(kind != WALL) | np.asarray(boundary.dry(inputs))] > 0.0).any()
 
 
 @pytest.mark.parametrize("name", registered("boundary"))

@@ -213,6 +213,12 @@ class Boundary(Component):
         instead of being unknowns or dry; None (the default): none."""
         return None
 
+    def waterline_share(self, inputs: WallInputs) -> np.ndarray | None:
+        """Per wet wall particle, a share in [0, 1] by which its row, left free, is pulled to
+        the surface model's extrapolated pressure (the soft band's pull, scheme/stages.py):
+        a waterline taken in continuously; None (the default): none."""
+        return None
+
     def pressure_extrapolation(self, sim, dirichlet):
         """None (the default): every pressure-carrying wall particle is a PPE unknown. A wall
         model that derives the walls' pressure from the fluid's returns ``(T, h)`` over the

@@ -50,6 +50,7 @@ class Simulation:
         self.solve_info = None
         #: the free-surface model's soft band this step (None: the flags alone)
         self.surface_share = None
+        self.wall_share = None  # the boundary's soft waterline shares (surface stage)
         self.ppe_system = None  # the last PPE (matrix, rhs, solution, free rows) solved
         self.timings: dict[str, float] = {}
         self.probe_values: list[float] = []

@@ -101,8 +101,7 @@ def surface(sim) -> None:
     # a model's soft band: those particles' rows stay free, pulled to P = 0 (pressure stage)
     sim.surface_share = sim.free_surface.band_share(inputs)
     # a wall model's soft waterline: free rows pulled to the surface's extrapolation
-    share = getattr(sim.boundary, "waterline_share", None)
-    sim.wall_share = None if share is None else share(walls)
+    sim.wall_share = sim.boundary.waterline_share(walls)
     if sim.wall_share is not None:
         sim.wall_share = np.where(dry_walls, 0.0, np.asarray(sim.wall_share, dtype=float))
         sim.surface_share = (sim.wall_share if sim.surface_share is None
@@ -200,8 +199,7 @@ def _band_target(sim, band, fluid_surface, dirichlet):
     ``band_target = "surface"``), or None: the band is pulled to P = 0. The band's and the
     surface's particles are left out of every target, so t holds only rows beneath both."""
     to_surface = getattr(sim.free_surface, "band_target", "zero") == "surface"
-    walls = getattr(sim, "wall_share", None)
-    walls = None if walls is None else band & (walls > 0.0) & ~sim.fluid
+    walls = None if sim.wall_share is None else sim.wall_share > 0.0
     if not to_surface and (walls is None or not walls.any()):
         return None
     extrapolated = sim.surface_pressure.extrapolation(sim, (fluid_surface | band) & ~dirichlet,

@@ -6,6 +6,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
+import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
 from ...core.errors import CaseError
@@ -100,8 +101,6 @@ class MirrorBoundary(WallDummyBoundary):
         only. None otherwise, or without a core."""
         if self.plate_core != "extrapolated" or self._core is None or not self._core[0].size:
             return None
-        import scipy.sparse as sp
-
         state, s = sim.state, sim.settings
         core, source, share = self._core
         rows, row_of = sim.pressure_particles, sim.pressure_row
