@@ -182,15 +182,18 @@ def _wall_inputs(position, number_density, kind, n0, reach, fluid_surface=None):
     them (no surface known unless ``fluid_surface`` is given)."""
     neighbors = find_neighbors(position, reach)
     kernel = component("kernel", "nonsingular")
-    surface_in_reach = surface_weight = None
+    surface_in_reach = surface_weight = surface_rows = None
     if fluid_surface is not None:
         surface_in_reach = lambda: neighbours_of(position, neighbors, reach, kernel,  # noqa: E731
                                                  fluid_surface)
         surface_weight = lambda: surface_neighbours(position, neighbors, reach,  # noqa: E731
                                                     kernel, fluid_surface, SPACING)
+        # no soft band here: each surface row counts whole, as its flag
+        surface_rows = lambda: surface_neighbours(position, neighbors, reach,  # noqa: E731
+                                                  kernel, fluid_surface.astype(float), SPACING)
     return WallInputs(number_density, kind, n0,
                       lambda: neighbours_of(position, neighbors, reach, kernel, kind == FLUID),
-                      surface_in_reach, surface_weight)
+                      surface_in_reach, surface_weight, surface_rows)
 
 
 @pytest.mark.parametrize("name", registered("boundary"))

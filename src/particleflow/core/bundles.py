@@ -83,6 +83,10 @@ class WallInputs:
     #: () -> (N,) float: sum over those free-surface particles within that reach of
     #: w(r) / w(l0), as many surface neighbours at one spacing as their weight is worth
     surface_neighbours: "callable | None" = None
+    #: () -> (N,) float: the same sum with each fluid particle weighted by how much its PPE
+    #: row is the surface's: 1 for a surface (Dirichlet) row, its share in a free-surface
+    #: model's soft band, 0 otherwise (None: not known)
+    surface_rows: "callable | None" = None
 
 
 @dataclass

@@ -47,9 +47,11 @@ def number_density(position, neighbors, re, kernel) -> np.ndarray:
 
 
 def surface_neighbours(position, neighbors, re, kernel, surface, spacing) -> np.ndarray:
-    """sum_j w(r_ij, re) / w(l0, re) over the ``surface`` particles j within re of each
-    particle: how many surface neighbours at one spacing their weight is worth (0 as the
-    first one enters at re, so it changes continuously as particles move)."""
+    """sum_j s_j w(r_ij, re) / w(l0, re) over the particles j within re of each particle, s_j
+    = 1 for the ``surface`` particles (a bool mask) or s_j = ``surface[j]`` (a float weight
+    per particle): how many surface neighbours at one spacing their weight is worth (0 as the
+    first one enters at re, so it changes continuously as particles move, and with
+    continuous weights also as they change)."""
     from .specialise import specialise
     from .templates import scalar_pair_sum, weight_term
 
@@ -57,9 +59,21 @@ def surface_neighbours(position, neighbors, re, kernel, surface, spacing) -> np.
     out = np.empty(position.shape[0])
     neighbors = neighbors.within(re, position)
     scale = 1.0 / kernel.weight(spacing, re)
-    return specialise(scalar_pair_sum, kernel.weight, term=weight_term)(
-        position, position, neighbors.indptr, neighbors.indices, everyone,
-        np.ascontiguousarray(surface, dtype=np.bool_), re, scale, out)
+    surface = np.asarray(surface)
+    if surface.dtype == np.bool_:
+        return specialise(scalar_pair_sum, kernel.weight, term=weight_term)(
+            position, position, neighbors.indptr, neighbors.indices, everyone,
+            np.ascontiguousarray(surface), re, scale, out)
+    weights = np.ascontiguousarray(surface, dtype=np.float64)
+    return specialise(scalar_pair_sum, kernel.weight, term=weighted_term)(
+        position, weights, neighbors.indptr, neighbors.indices, everyone, weights > 0.0, re,
+        scale, out)
+
+
+@nb.njit(cache=True, inline="always")
+def weighted_term(position, weights, i, j, r2, weight):
+    """w(r_ij) times neighbour j's own weight."""
+    return weight * weights[j]
 
 
 @nb.njit(cache=True, inline="always")

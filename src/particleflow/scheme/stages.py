@@ -84,6 +84,15 @@ def surface(sim) -> None:
     fluid_surface = np.asarray(sim.free_surface.detect(inputs), dtype=np.bool_) & sim.fluid
     radii = sim.settings.radii
     reach = max(radii["gradient"], radii["laplacian"])
+    band_share = sim.free_surface.band_share(inputs)
+
+    def surface_rows():
+        # how much each fluid row is the surface's: the band's share, else its flag
+        flags = fluid_surface.astype(np.float64)
+        rows = flags if band_share is None else np.where(band_share > 0.0, band_share, flags)
+        return surface_neighbours(state.position, sim.neighbors, reach, sim.kernel, rows,
+                                  sim.settings.spacing)
+
     walls = WallInputs(state.number_density, state.kind, sim.n0["number_density"],
                        # cached: a model may ask in its dry and its waterline test alike
                        functools.cache(lambda: neighbours_of(state.position, sim.neighbors,
@@ -92,14 +101,15 @@ def surface(sim) -> None:
                                                              reach, sim.kernel, fluid_surface)),
                        lambda: surface_neighbours(state.position, sim.neighbors, reach,
                                                   sim.kernel, fluid_surface,
-                                                  sim.settings.spacing))
+                                                  sim.settings.spacing),
+                       surface_rows)
     dry_walls = np.asarray(sim.boundary.dry(walls), dtype=np.bool_)
     waterline = sim.boundary.waterline(walls)
     sim.waterline = (np.zeros(state.count, dtype=np.bool_) if waterline is None
                      else np.asarray(waterline, dtype=np.bool_) & ~dry_walls)
     state.surface = fluid_surface | dry_walls | sim.waterline
     # a model's soft band: those particles' rows stay free, pulled to P = 0 (pressure stage)
-    sim.surface_share = sim.free_surface.band_share(inputs)
+    sim.surface_share = band_share
     # a wall model's soft waterline: free rows pulled to the surface's extrapolation
     sim.wall_share = sim.boundary.waterline_share(walls)
     if sim.wall_share is not None:

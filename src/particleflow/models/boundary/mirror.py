@@ -46,6 +46,7 @@ class MirrorBoundary(WallDummyBoundary):
               # "Where the baffled tanks' noise is made"); the tank's walls have none here
               "waterline_test": replace(WallDummyBoundary.params["waterline_test"],
                                         default="soft"),
+              "waterline_weight": WallDummyBoundary.params["waterline_weight"],
               "pressure_layers": WallDummyBoundary.params["pressure_layers"],
               "plate_core": Param("unknown", "the pressure of a plate's core (carrying "
                                              "particles with no fluid lattice site beside "

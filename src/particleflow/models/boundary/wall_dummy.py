@@ -47,6 +47,15 @@ class WallDummyBoundary(Boundary):
                                          "that grows with the surface particles' weight "
                                          "and with the shortfall of n)",
                                 kind=str, choices=("short", "near-surface", "soft")),
+        "waterline_weight": Param("rows", "with waterline_test 'soft': how the surface "
+                                          "neighbours are counted: 'rows' (each fluid "
+                                          "particle as much as its PPE row is the "
+                                          "surface's: 1 for a surface row, its share in a "
+                                          "soft band, so no flag turning in the band makes "
+                                          "the waterline's pull jump) or 'flags' (each "
+                                          "flagged surface counts whole, the rule before "
+                                          "2026-12-24)",
+                                  kind=str, choices=("flags", "rows")),
         "pressure_layers": Param(0, "wall layers whose pressure the PPE solves for and the "
                                     "gradient uses, the rest being dummies; 0: as many as the "
                                     "gradient's radius reaches from the fluid next to the wall",
@@ -86,13 +95,19 @@ class WallDummyBoundary(Boundary):
         pulled to the surface's extrapolated pressure, min(1, s) x shortfall, s the surface
         neighbours' weight in units of one at a spacing and the shortfall (dry_ratio - n/n0)
         / (dry_ratio - 0.8), clipped to [0, 1]: 0 under water and away from the surface,
-        both continuous in the positions. None otherwise."""
+        both continuous in the positions (s also in the surface flags with
+        ``waterline_weight = "rows"``). None otherwise."""
         if (self.dry_test != "waterline" or self.waterline_test != "soft"
                 or inputs.surface_neighbours is None):
             return None
         ratio = inputs.number_density / inputs.n0
         shortfall = np.clip((self.dry_ratio - ratio) / max(self.dry_ratio - 0.8, 1e-9), 0.0, 1.0)
-        near = np.minimum(inputs.surface_neighbours(), 1.0)
+        # a flag turning inside the soft band (where the PPE's row changes gradually) made
+        # a plate face's pull fall from 0.5 to 0 in one step and its pressure jump by 11 kPa
+        # (docs/validation.md, "Two of the baffled tanks remade")
+        count = (inputs.surface_rows if self.waterline_weight == "rows"
+                 and inputs.surface_rows is not None else inputs.surface_neighbours)
+        near = np.minimum(count(), 1.0)
         return np.where(self._reached(inputs), near * shortfall, 0.0)
 
     def carries_pressure(self, kind):
