@@ -21,8 +21,8 @@ class CombinedSurface(FreeSurface):
     Above the band the held flag is a Dirichlet row the soft band does not soften: a fluid
     particle in the corner of a baffle plate and the side wall (the vector test sees fluid on
     one side only) stayed surface at P = 840 Pa while its n*/n0 rose from 1.01 to 1.07, then
-    turned inside at 10 kPa in one step (docs/validation.md, "Two of the baffled tanks
-    remade"). ``hold_above_band = false`` ends the hold at beta_high."""
+    turned inside at 10 kPa in one step (docs/validation.md, "The baffled tanks remade with
+    the soft waterline"). ``hold_above_band = false`` ends the hold at beta_high."""
 
     name = "combined"
     reference = "Zhang, Tang & Wan (MLParticle-SJTU): PND test with the vector-F test of eq. 8-9"
