@@ -88,9 +88,18 @@ def chosen_snapshots(entries, times) -> list[tuple[float, Path]]:
     return [entries[int(k)] for k in dict.fromkeys(int(k) for k in picks)]
 
 
+def _fluid_top(mesh) -> float:
+    """The 99.5th percentile of the fluid's pressure (of every point without fluid)."""
+    pressure = np.asarray(mesh.point_data["pressure"])
+    fluid = np.asarray(mesh.point_data["kind"]) == FLUID
+    return float(np.percentile(pressure[fluid] if fluid.any() else pressure, 99.5))
+
+
 def snapshot_figure(panels, spacing: float) -> Figure:
     """Particles coloured by pressure, one panel per (title, meshio mesh), three to a row."""
-    top = max(np.percentile(m.point_data["pressure"], 99.5) for _, m in panels) / 1e3 or 1.0
+    # the scale of the coloured particles, the fluid: a plate's own pressures (ten times the
+    # water's next to a baffle) would leave the water one colour
+    top = max(_fluid_top(mesh) for _, mesh in panels) / 1e3 or 1.0
     columns = min(3, len(panels))
     rows = -(-len(panels) // columns)
     figure = Figure(figsize=(4.2 * columns, 2.9 * rows + 0.6), layout="constrained")
