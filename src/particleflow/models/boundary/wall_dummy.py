@@ -104,7 +104,7 @@ class WallDummyBoundary(Boundary):
         shortfall = np.clip((self.dry_ratio - ratio) / max(self.dry_ratio - 0.8, 1e-9), 0.0, 1.0)
         # a flag turning inside the soft band (where the PPE's row changes gradually) made
         # a plate face's pull fall from 0.5 to 0 in one step and its pressure jump by 11 kPa
-        # (docs/validation.md, "The baffled tanks remade with the soft waterline")
+        # (docs/validation.md, "The plates' waterline counted by the fluid's rows")
         count = (inputs.surface_rows if self.waterline_weight == "rows"
                  and inputs.surface_rows is not None else inputs.surface_neighbours)
         near = np.minimum(count(), 1.0)
