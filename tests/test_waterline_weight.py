@@ -27,19 +27,33 @@ def _lattice_pairs(seed):
     return position, find_neighbors(position, reach), reach, rng
 
 
+def _direct_sum(position, neighbors, reach, kernel, weights):
+    """sum_j s_j w(r_ij) / w(l0) over each particle's listed neighbours, pair by pair."""
+    within = neighbors.within(reach, position)
+    out = np.zeros(position.shape[0])
+    for i in range(position.shape[0]):
+        for j in within.indices[within.indptr[i]:within.indptr[i + 1]]:
+            r = np.linalg.norm(position[j] - position[i])
+            if j != i and r < reach:
+                out[i] += weights[j] * kernel.weight(r, reach)
+    return out / kernel.weight(SPACING, reach)
+
+
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_weighted_surface_neighbours_are_the_flags_sum_when_the_weights_are_the_flags(seed):
+def test_surface_neighbours_weigh_each_neighbour_by_its_flag_or_its_weight(seed):
     position, neighbors, reach, rng = _lattice_pairs(seed)
     kernel = component("kernel", "nonsingular")
     flags = rng.random(position.shape[0]) < 0.3
     counted = surface_neighbours(position, neighbors, reach, kernel, flags, SPACING)
-    weighted = surface_neighbours(position, neighbors, reach, kernel,
-                                  flags.astype(float), SPACING)
-    assert np.array_equal(counted, weighted)  # the default's bits kept
+    expected = _direct_sum(position, neighbors, reach, kernel, flags.astype(float))
+    assert np.allclose(counted, expected, rtol=1e-12) and (counted > 0.0).any()
     weights = rng.random(position.shape[0])
-    once = surface_neighbours(position, neighbors, reach, kernel, weights, SPACING)
-    twice = surface_neighbours(position, neighbors, reach, kernel, 2.0 * weights, SPACING)
-    assert np.allclose(twice, 2.0 * once, rtol=1e-12) and (once > 0.0).any()
+    weighted = surface_neighbours(position, neighbors, reach, kernel, weights, SPACING)
+    assert np.allclose(weighted, _direct_sum(position, neighbors, reach, kernel, weights),
+                       rtol=1e-12)
+    # a neighbour of weight 0.5 counts half a flagged one
+    assert np.allclose(surface_neighbours(position, neighbors, reach, kernel,
+                                          0.5 * flags, SPACING), 0.5 * counted, rtol=1e-12)
 
 
 def _plate_at_the_surface(weight):

@@ -51,19 +51,15 @@ def surface_neighbours(position, neighbors, re, kernel, surface, spacing) -> np.
     = 1 for the ``surface`` particles (a bool mask) or s_j = ``surface[j]`` (a float weight
     per particle): how many surface neighbours at one spacing their weight is worth (0 as the
     first one enters at re, so it changes continuously as particles move, and with
-    continuous weights also as they change)."""
+    continuous weights also as they change). A mask's sum is the same to the bit either way:
+    w times 1.0 is w, and the particles left out are those of weight 0."""
     from .specialise import specialise
-    from .templates import scalar_pair_sum, weight_term
+    from .templates import scalar_pair_sum
 
     everyone = np.ones(position.shape[0], dtype=np.bool_)
     out = np.empty(position.shape[0])
     neighbors = neighbors.within(re, position)
     scale = 1.0 / kernel.weight(spacing, re)
-    surface = np.asarray(surface)
-    if surface.dtype == np.bool_:
-        return specialise(scalar_pair_sum, kernel.weight, term=weight_term)(
-            position, position, neighbors.indptr, neighbors.indices, everyone,
-            np.ascontiguousarray(surface), re, scale, out)
     weights = np.ascontiguousarray(surface, dtype=np.float64)
     return specialise(scalar_pair_sum, kernel.weight, term=weighted_term)(
         position, weights, neighbors.indptr, neighbors.indices, everyone, weights > 0.0, re,

@@ -89,7 +89,8 @@ def chosen_snapshots(entries, times) -> list[tuple[float, Path]]:
 
 
 def _fluid_top(mesh) -> float:
-    """The 99.5th percentile of the fluid's pressure (of every point without fluid)."""
+    """The 99.5th percentile of the fluid's pressure (of every point's in a mesh without
+    fluid)."""
     pressure = np.asarray(mesh.point_data["pressure"])
     fluid = np.asarray(mesh.point_data["kind"]) == FLUID
     return float(np.percentile(pressure[fluid] if fluid.any() else pressure, 99.5))

@@ -88,8 +88,8 @@ def surface(sim) -> None:
 
     def surface_rows():
         # how much each fluid row is the surface's: the band's share, else its flag
-        flags = fluid_surface.astype(np.float64)
-        rows = flags if band_share is None else np.where(band_share > 0.0, band_share, flags)
+        rows = (fluid_surface if band_share is None
+                else np.where(band_share > 0.0, band_share, fluid_surface))
         return surface_neighbours(state.position, sim.neighbors, reach, sim.kernel, rows,
                                   sim.settings.spacing)
 
