@@ -525,11 +525,13 @@ def test_shifting_moves_only_fluid_and_evens_out_a_disordered_lattice(name):
     assert np.array_equal(state.position[~fluid], before[~fluid])
     assert np.abs(state.velocity).max() == 0.0
     moved = np.linalg.norm(state.position - before, axis=1)
-    assert moved.max() <= 0.5 * spacing
-    # a disordered interior is evened out, never roughened
+    assert moved.max() <= 1e-9 * spacing
+    # a disordered interior in a flow is evened out, never roughened (a uniform flow: the
+    # shift may scale with the speed, and a uniform velocity field is carried unchanged)
     rng = np.random.default_rng(1)
     inside = fluid & (before[:, 1] < 0.12) & (before[:, 0] > 0.1) & (before[:, 0] < 0.7)
     state.position[:] = before
+    state.velocity[fluid] = [0.3, 0.0]
     state.position[inside] += 0.05 * spacing * rng.uniform(-1, 1, (inside.sum(), 2))
     site = before[np.flatnonzero(inside)[0]]
     disorder = _disorder(state.position[inside], site, spacing)

@@ -1,15 +1,23 @@
 """Fickian particle shifting (Lind et al. 2012), as MPS codes adapt it: each fluid particle is
 moved down the gradient of the particle concentration, only along the surface where the
-surface is near, and its velocity is carried to the new place by a first-order Taylor term."""
+surface is near, and its velocity is carried to the new place by a first-order Taylor term.
+
+Near the surface the concentration falls because the kernel's support is cut by the air, not
+because the particles are sparse: grad C there would push the rows below the surface up into
+it at every step (1.7e-3 l0 a step on the second row of still water at 8 mm). grad C_i reads
+C_j, and C_j reads j's own neighbours, so that reach is two number-density radii from a
+surface particle: the band kept to tangential shifts is that wide. Its normal is the fluid's
+large-scale one, the weighted sum of the offsets to every neighbour over the gradient's
+radius: the normal of grad C itself would leave no tangential part at all."""
 
 import numba as nb
 import numpy as np
 
 from ...core.interfaces import Shifting
-from ...core.loops import number_density
+from ...core.loops import neighbours_of, number_density
 from ...core.params import Param
 from ...core.specialise import specialise
-from ...core.templates import along_pair, difference_dyad, vector_pair_sum
+from ...core.templates import along_pair, difference_dyad, the_weight, vector_pair_sum
 from ..gradient.corrected import inverse_square_weight
 
 
@@ -20,21 +28,35 @@ def concentration_pair(concentration, i, j, r2, weight):
 
 
 class FickianShifting(Shifting):
-    """dr_i = -A l0^2 grad C_i, C = n/n0, grad C_i = D/n0 sum_j (C_i + C_j) r_ij w / r_ij^2 over
-    every particle within the number-density radius (Lind et al. 2012; MPS form as in Duan et
-    al. 2019). At the surface (flagged, or n_i below ``surface_ratio`` n0) only the part of dr
-    along the surface is kept (normal n = grad C / |grad C|), so the surface does not diffuse;
-    |dr| is capped at ``largest_shift`` l0. Then u_i += (grad u)_i dr_i (difference form over
-    the fluid neighbours), so the velocity field is moved, not the particles' own values."""
+    """dr_i = -D_i grad C_i with C = n/n0 and grad C_i = (dim/n0) sum_j (C_i + C_j) r_ij w /
+    r_ij^2 over every particle within the number-density radius (Lind et al. 2012; MPS form
+    as in Duan et al. 2019). D_i = A l0 |u_i - u_tank(r_i)| dt by default (Skillen et al.
+    2013), A l0^2 with ``scale = "fixed"``. Within two number-density radii of the surface (a
+    particle flagged, or with n_i below ``surface_ratio`` n0) only the part of dr along the
+    surface is kept (normal: the unit weighted sum of the offsets to the neighbours over the
+    gradient's radius), so the surface neither diffuses nor draws the rows below it up; |dr|
+    is capped at ``largest_shift`` l0. Then u_i += (grad u)_i dr_i (difference form over the
+    fluid neighbours), so the velocity field is moved, not the particles' own values."""
 
     name = "fickian"
     reference = ("Lind, Xu, Stansby & Rogers, J. Comput. Phys. 231 (2012) 1499-1523; "
-                 "MPS: Duan, Koshizuka et al., Int. J. Numer. Meth. Fluids 89 (2019)")
+                 "Skillen, Lind, Stansby & Rogers, Comput. Methods Appl. Mech. Engrg. 265 "
+                 "(2013) 163-173; MPS: Duan, Koshizuka et al., Int. J. Numer. Meth. Fluids 89 "
+                 "(2019)")
     params = {
-        "coefficient": Param(0.01, "A: shift per unit concentration gradient, in l0^2",
-                             low=0.0, high=1.0),
-        "surface_ratio": Param(0.97, "n below this times n0: near the surface, no normal shift",
-                               low=0.0, high=1.0),
+        "scale": Param("speed", "D = speed_coefficient l0 |u - u_tank| dt (Skillen et al. "
+                       "2013: no shift at rest) or = coefficient l0^2 (fixed, Lind et al. 2012)",
+                       kind=str, choices=("speed", "fixed")),
+        "speed_coefficient": Param(2.0, "A of the speed scale, dimensionless", low=0.0,
+                                   high=10.0),
+        "coefficient": Param(0.01, "A of the fixed scale: shift per unit concentration "
+                             "gradient, in l0^2", low=0.0, high=1.0),
+        "surface_shift": Param("tangential", "what is kept of dr within the surface band: its "
+                               "part along the surface, or nothing", kind=str,
+                               choices=("tangential", "none")),
+        "surface_ratio": Param(0.97, "n below this times n0 counts as surface: no normal "
+                               "shift within two number-density radii of it", low=0.0,
+                               high=1.0),
         "largest_shift": Param(0.1, "cap on |dr|, in l0", low=0.0, low_open=True, high=1.0),
     }
 
@@ -52,19 +74,59 @@ class FickianShifting(Shifting):
                    component=along_pair)(
             position, concentration, sim.neighbors.indptr, sim.neighbors.indices, sim.fluid,
             everyone, re, position.shape[1] / n0, gradient)
-        shift = -self.coefficient * s.spacing**2 * gradient
-        near_surface = sim.fluid & (state.surface | (density < self.surface_ratio * n0))
-        size = np.linalg.norm(gradient, axis=1)
-        normal = np.divide(gradient, size[:, None], out=np.zeros_like(gradient),
-                           where=size[:, None] > 0.0)
-        along = np.einsum("nd,nd->n", shift, normal)
-        shift[near_surface] -= along[near_surface, None] * normal[near_surface]
+        shift = -self.diffusion(sim)[:, None] * gradient
+        band = self.surface_band(sim, density)
+        if self.surface_shift == "none":
+            shift[band] = 0.0
+        elif band.any():
+            normal = self.surface_normal(sim)
+            along = np.einsum("nd,nd->n", shift, normal)
+            shift[band] -= along[band, None] * normal[band]
         length = np.linalg.norm(shift, axis=1)
         cap = self.largest_shift * s.spacing
         too_far = length > cap
         shift[too_far] *= (cap / length[too_far])[:, None]
         shift[~sim.fluid] = 0.0
         return shift
+
+    def diffusion(self, sim):
+        """D_i (m^2) of dr_i = -D_i grad C_i. The fixed D moves a resting square lattice: its
+        rows' shear is a growing mode of any pair repulsion (0.75 % a step at A = 0.01), so
+        still water turns over in half a second. Scaled by the particle's speed relative to
+        the tank, D vanishes at rest and in rigid motion and grows with the flow that
+        disorders the particles (Skillen, Lind, Stansby & Rogers 2013)."""
+        state, s = sim.state, sim.settings
+        if self.scale == "fixed":
+            return np.full(state.count, self.coefficient * s.spacing**2)
+        t = state.time + s.dt
+        centre, rotation = sim.motion.frame(t, state.position.shape[1])
+        _, carried = sim.motion.rigid_transform(t, (state.position - centre) @ rotation)
+        speed = np.linalg.norm(state.velocity - carried, axis=1)
+        return self.speed_coefficient * s.spacing * s.dt * speed
+
+    def surface_band(self, sim, density):
+        """Fluid within two number-density radii of a surface particle (flagged, or n below
+        ``surface_ratio`` n0): where grad C sees the air."""
+        re, position = sim.settings.radii["number_density"], sim.state.position
+        surface = sim.fluid & (sim.state.surface | (density < self.surface_ratio
+                                                     * sim.n0["number_density"]))
+        if not surface.any():
+            return surface
+        near = neighbours_of(position, sim.neighbors, re, sim.kernel, surface)
+        return sim.fluid & neighbours_of(position, sim.neighbors, re, sim.kernel, near)
+
+    def surface_normal(self, sim):
+        """Unit sum_j w r_ij over every neighbour within the gradient's radius (zero where the
+        sum is): it points into the fluid, across the surface."""
+        position = sim.state.position
+        offset = np.empty_like(position)
+        specialise(vector_pair_sum, sim.kernel.weight, coefficient=the_weight,
+                   component=along_pair)(
+            position, np.empty(0), sim.neighbors.indptr, sim.neighbors.indices, sim.fluid,
+            sim.all_particles, sim.settings.radii["gradient"], 1.0, offset)
+        size = np.linalg.norm(offset, axis=1)
+        return np.divide(offset, size[:, None], out=np.zeros_like(offset),
+                         where=size[:, None] > 0.0)
 
     def apply(self, sim):
         state, s = sim.state, sim.settings
