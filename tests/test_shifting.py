@@ -54,10 +54,10 @@ def test_a_disordered_flow_is_evened_out(scale):
     inside = sim.fluid & (before[:, 1] < 0.12) & (before[:, 0] > 0.1) & (before[:, 0] < 0.7)
     state.position[inside] += 0.05 * spacing * np.random.default_rng(2).uniform(
         -1, 1, (inside.sum(), 2))
-    state.velocity[sim.fluid] = [0.3, 0.0]
+    state.velocity[sim.fluid] = [2.0, 0.0]  # at A = 0.1 the speed scale then gives the fixed D
     site = before[np.flatnonzero(inside)[0]]
     disorder = _disorder(state.position[inside], site, spacing)
     for _ in range(20):
         sim.shifting.apply(sim)
     assert _disorder(state.position[inside], site, spacing) < 0.9 * disorder
-    assert np.allclose(state.velocity[sim.fluid], [0.3, 0.0], rtol=0, atol=1e-12)
+    assert np.allclose(state.velocity[sim.fluid], [2.0, 0.0], rtol=0, atol=1e-12)

@@ -47,7 +47,7 @@ class FickianShifting(Shifting):
         "scale": Param("speed", "D = speed_coefficient l0 |u - u_tank| dt (Skillen et al. "
                        "2013: no shift at rest) or = coefficient l0^2 (fixed, Lind et al. 2012)",
                        kind=str, choices=("speed", "fixed")),
-        "speed_coefficient": Param(2.0, "A of the speed scale, dimensionless", low=0.0,
+        "speed_coefficient": Param(0.1, "A of the speed scale, dimensionless", low=0.0,
                                    high=10.0),
         "coefficient": Param(0.01, "A of the fixed scale: shift per unit concentration "
                              "gradient, in l0^2", low=0.0, high=1.0),
