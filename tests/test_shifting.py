@@ -34,8 +34,9 @@ def test_the_fixed_scale_draws_no_row_up_under_the_surface():
     assert np.abs(shift[away_from_walls]).max() < 1e-5 * sim.settings.spacing
 
 
-def test_the_speed_scale_leaves_a_rigidly_moving_tank_alone():
-    sim = _tank(MOVING)
+@pytest.mark.parametrize("scale", ["speed-squared", "speed"])
+def test_the_speed_scales_leave_a_rigidly_moving_tank_alone(scale):
+    sim = _tank(MOVING, scale=scale)
     state, s = sim.state, sim.settings
     t = state.time + s.dt
     assert t > 0.0
@@ -46,7 +47,7 @@ def test_the_speed_scale_leaves_a_rigidly_moving_tank_alone():
     assert np.abs(sim.shifting.displacement(sim)).max() == 0.0
 
 
-@pytest.mark.parametrize("scale", ["speed", "fixed"])
+@pytest.mark.parametrize("scale", ["speed-squared", "speed", "fixed"])
 def test_a_disordered_flow_is_evened_out(scale):
     sim = _tank(COARSE_TANK, scale=scale)
     state, spacing = sim.state, sim.settings.spacing

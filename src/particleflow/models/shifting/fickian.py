@@ -30,13 +30,14 @@ def concentration_pair(concentration, i, j, r2, weight):
 class FickianShifting(Shifting):
     """dr_i = -D_i grad C_i with C = n/n0 and grad C_i = (dim/n0) sum_j (C_i + C_j) r_ij w /
     r_ij^2 over every particle within the number-density radius (Lind et al. 2012; MPS form
-    as in Duan et al. 2019). D_i = A l0 |u_i - u_tank(r_i)| dt by default (Skillen et al.
-    2013), A l0^2 with ``scale = "fixed"``. Within two number-density radii of the surface (a
-    particle flagged, or with n_i below ``surface_ratio`` n0) only the part of dr along the
-    surface is kept (normal: the unit weighted sum of the offsets to the neighbours over the
-    gradient's radius), so the surface neither diffuses nor draws the rows below it up; |dr|
-    is capped at ``largest_shift`` l0. Then u_i += (grad u)_i dr_i (difference form over the
-    fluid neighbours), so the velocity field is moved, not the particles' own values."""
+    as in Duan et al. 2019). D_i = A (|u_i - u_tank(r_i)| dt)^2 by default; A l0 |u_i -
+    u_tank| dt with ``scale = "speed"`` (Skillen et al. 2013); A l0^2 with ``scale =
+    "fixed"``. Within two number-density radii of the surface (a particle flagged, or with n_i
+    below ``surface_ratio`` n0) only the part of dr along the surface is kept (normal: the
+    unit weighted sum of the offsets to the neighbours over the gradient's radius), so the
+    surface neither diffuses nor draws the rows below it up; |dr| is capped at
+    ``largest_shift`` l0. Then u_i += (grad u)_i dr_i (difference form over the fluid
+    neighbours), so the velocity field is moved, not the particles' own values."""
 
     name = "fickian"
     reference = ("Lind, Xu, Stansby & Rogers, J. Comput. Phys. 231 (2012) 1499-1523; "
@@ -44,11 +45,14 @@ class FickianShifting(Shifting):
                  "(2013) 163-173; MPS: Duan, Koshizuka et al., Int. J. Numer. Meth. Fluids 89 "
                  "(2019)")
     params = {
-        "scale": Param("speed", "D = speed_coefficient l0 |u - u_tank| dt (Skillen et al. "
-                       "2013: no shift at rest) or = coefficient l0^2 (fixed, Lind et al. 2012)",
-                       kind=str, choices=("speed", "fixed")),
+        "scale": Param("speed-squared", "D = cfl_coefficient (|u - u_tank| dt)^2, = "
+                       "speed_coefficient l0 |u - u_tank| dt (Skillen et al. 2013) or = "
+                       "coefficient l0^2 (fixed, Lind et al. 2012)", kind=str,
+                       choices=("speed-squared", "speed", "fixed")),
         "speed_coefficient": Param(0.1, "A of the speed scale, dimensionless", low=0.0,
                                    high=10.0),
+        "cfl_coefficient": Param(16.0, "A of the speed-squared scale, dimensionless", low=0.0,
+                                 high=1000.0),
         "coefficient": Param(0.01, "A of the fixed scale: shift per unit concentration "
                              "gradient, in l0^2", low=0.0, high=1.0),
         "surface_shift": Param("tangential", "what is kept of dr within the surface band: its "
@@ -94,7 +98,11 @@ class FickianShifting(Shifting):
         rows' shear is a growing mode of any pair repulsion (0.75 % a step at A = 0.01), so
         still water turns over in half a second. Scaled by the particle's speed relative to
         the tank, D vanishes at rest and in rigid motion and grows with the flow that
-        disorders the particles (Skillen, Lind, Stansby & Rogers 2013)."""
+        disorders the particles (Skillen, Lind, Stansby & Rogers 2013); scaled by its square
+        (the step's Courant number squared, times l0^2; A = 16 gives the fixed scale's 0.01
+        l0^2 at a Courant number of 0.025, 1 m/s in the 8 mm tank), a flow twenty times
+        slower gets a shift four hundred times smaller, so a gentle flow's lattice does not
+        shear out under it (docs/validation.md, "Shifting at rest")."""
         state, s = sim.state, sim.settings
         if self.scale == "fixed":
             return np.full(state.count, self.coefficient * s.spacing**2)
@@ -102,6 +110,8 @@ class FickianShifting(Shifting):
         centre, rotation = sim.motion.frame(t, state.position.shape[1])
         _, carried = sim.motion.rigid_transform(t, (state.position - centre) @ rotation)
         speed = np.linalg.norm(state.velocity - carried, axis=1)
+        if self.scale == "speed-squared":
+            return self.cfl_coefficient * (speed * s.dt) ** 2
         return self.speed_coefficient * s.spacing * s.dt * speed
 
     def surface_band(self, sim, density):
