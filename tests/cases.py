@@ -2,6 +2,8 @@
 
 from pathlib import Path
 
+import numpy as np
+
 from particleflow import testing
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -26,3 +28,9 @@ roof = true
 every = 0.05
 progress_every = 0.0
 """
+
+
+def lattice_disorder(points, site, spacing):
+    """Mean distance, in l0, of the points from the nearest site of the lattice through site."""
+    offset = (points - site) / spacing
+    return float(np.abs(offset - np.round(offset)).mean())

@@ -7,6 +7,7 @@ import pytest
 import scipy.sparse as sp
 from hypothesis import given, settings, strategies as st
 
+from cases import lattice_disorder
 from particleflow.core.interfaces import (FAMILIES, CollisionInputs, Neighbourhood, SourceInputs,
                                          SurfaceInputs, WallInputs)
 from particleflow.core.lattice import (laplacian_lambda, reference_number_density,
@@ -507,12 +508,6 @@ def _still_tank(shifting_name):
     return sim
 
 
-def _disorder(points, site, spacing):
-    """Mean distance, in l0, of the points from the nearest site of the lattice through site."""
-    offset = (points - site) / spacing
-    return float(np.abs(offset - np.round(offset)).mean())
-
-
 @pytest.mark.parametrize("name", registered("shifting"))
 def test_shifting_moves_only_fluid_and_evens_out_a_disordered_lattice(name):
     sim = _still_tank(name)
@@ -534,8 +529,8 @@ def test_shifting_moves_only_fluid_and_evens_out_a_disordered_lattice(name):
     state.velocity[fluid] = [0.3, 0.0]
     state.position[inside] += 0.05 * spacing * rng.uniform(-1, 1, (inside.sum(), 2))
     site = before[np.flatnonzero(inside)[0]]
-    disorder = _disorder(state.position[inside], site, spacing)
+    disorder = lattice_disorder(state.position[inside], site, spacing)
     for _ in range(20):
         sim.shifting.apply(sim)
     assert np.array_equal(state.position[~fluid], before[~fluid])
-    assert _disorder(state.position[inside], site, spacing) <= disorder * (1 + 1e-12)
+    assert lattice_disorder(state.position[inside], site, spacing) <= disorder * (1 + 1e-12)

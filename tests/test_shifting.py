@@ -4,7 +4,7 @@ out, and the surface's thin support draws no row up."""
 import numpy as np
 import pytest
 
-from cases import COARSE_TANK
+from cases import COARSE_TANK, lattice_disorder
 from particleflow.io.case_file import build_simulation, case_from_text
 
 MOVING = COARSE_TANK + '\n[motion]\ntype = "harmonic"\namplitude = 0.02\nomega = 5.39\n'
@@ -16,11 +16,6 @@ def _tank(text, **params):
                                           + block + "\n"))
     sim.step()  # neighbours, number density and surface of the resting lattice
     return sim
-
-
-def _disorder(points, site, spacing):
-    offset = (points - site) / spacing
-    return float(np.abs(offset - np.round(offset)).mean())
 
 
 def test_the_fixed_scale_draws_no_row_up_under_the_surface():
@@ -40,8 +35,7 @@ def test_the_speed_scales_leave_a_rigidly_moving_tank_alone(scale):
     state, s = sim.state, sim.settings
     t = state.time + s.dt
     assert t > 0.0
-    centre, rotation = sim.motion.frame(t, 2)
-    _, carried = sim.motion.rigid_transform(t, (state.position - centre) @ rotation)
+    _, carried = sim.motion.rigid_transform(t, sim.motion.to_tank_frame(t, state.position))
     assert np.abs(carried[sim.fluid]).max() > 1e-3  # the tank does move
     state.velocity[:] = carried
     assert np.abs(sim.shifting.displacement(sim)).max() == 0.0
@@ -57,8 +51,8 @@ def test_a_disordered_flow_is_evened_out(scale):
         -1, 1, (inside.sum(), 2))
     state.velocity[sim.fluid] = [2.0, 0.0]  # at A = 0.1 the speed scale then gives the fixed D
     site = before[np.flatnonzero(inside)[0]]
-    disorder = _disorder(state.position[inside], site, spacing)
+    disorder = lattice_disorder(state.position[inside], site, spacing)
     for _ in range(20):
         sim.shifting.apply(sim)
-    assert _disorder(state.position[inside], site, spacing) < 0.9 * disorder
+    assert lattice_disorder(state.position[inside], site, spacing) < 0.9 * disorder
     assert np.allclose(state.velocity[sim.fluid], [2.0, 0.0], rtol=0, atol=1e-12)

@@ -107,8 +107,7 @@ class FickianShifting(Shifting):
         if self.scale == "fixed":
             return np.full(state.count, self.coefficient * s.spacing**2)
         t = state.time + s.dt
-        centre, rotation = sim.motion.frame(t, state.position.shape[1])
-        _, carried = sim.motion.rigid_transform(t, (state.position - centre) @ rotation)
+        _, carried = sim.motion.rigid_transform(t, sim.motion.to_tank_frame(t, state.position))
         speed = np.linalg.norm(state.velocity - carried, axis=1)
         if self.scale == "speed-squared":
             return self.cfl_coefficient * (speed * s.dt) ** 2
