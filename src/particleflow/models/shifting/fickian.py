@@ -32,8 +32,10 @@ class FickianShifting(Shifting):
     r_ij^2 over every particle within the number-density radius (Lind et al. 2012; MPS form
     as in Duan et al. 2019). D_i = A (|u_i - u_tank(r_i)| dt)^2 by default; A l0 |u_i -
     u_tank| dt with ``scale = "speed"`` (Skillen et al. 2013); A l0^2 with ``scale =
-    "fixed"``. Within two number-density radii of the surface (a particle flagged, or with n_i
-    below ``surface_ratio`` n0) only the part of dr along the surface is kept (normal: the
+    "fixed"``. ``operator = "pressure-gradient"`` takes grad C from the case's
+    pressure-gradient model instead (its pair weight and radius). In a band of grad C's
+    reach beyond the number-density radius around the surface (a particle flagged, or with
+    n_i below ``surface_ratio`` n0) only the part of dr along the surface is kept (normal: the
     unit weighted sum of the offsets to the neighbours over the gradient's radius), so the
     surface neither diffuses nor draws the rows below it up; |dr| is capped at
     ``largest_shift`` l0. Then u_i += (grad u)_i dr_i (difference form over the fluid
@@ -55,12 +57,22 @@ class FickianShifting(Shifting):
                                  high=1000.0),
         "coefficient": Param(0.01, "A of the fixed scale: shift per unit concentration "
                              "gradient, in l0^2", low=0.0, high=1.0),
+        "operator": Param("kernel", "what grad C is: the pair sum with the kernel's weight over "
+                          "the number-density radius (Lind et al. 2012 as MPS codes write it), "
+                          "or the case's pressure-gradient model applied to C, whose pair "
+                          "weight may leave the resting lattice stable in every mode", kind=str,
+                          choices=("kernel", "pressure-gradient")),
         "surface_shift": Param("tangential", "what is kept of dr within the surface band: its "
                                "part along the surface, or nothing", kind=str,
                                choices=("tangential", "none")),
-        "surface_ratio": Param(0.97, "n below this times n0 counts as surface: no normal "
-                               "shift within two number-density radii of it", low=0.0,
-                               high=1.0),
+        "contact_line": Param("held", "no shift in the surface band within grad C's reach "
+                              "beyond the number-density radius of a wall or plate particle "
+                              "(held), or the band's tangential shift there too (free)",
+                              kind=str, choices=("held", "free")),
+        "surface_ratio": Param(0.0, "n below this times n0 counts as surface beside the free "
+                               "surface model's flags (0: the flags alone; in a disordered "
+                               "flow the interior's voids fall below 0.97 n0 and are what the "
+                               "shift is for)", low=0.0, high=1.0),
         "largest_shift": Param(0.1, "cap on |dr|, in l0", low=0.0, low_open=True, high=1.0),
     }
 
@@ -72,26 +84,44 @@ class FickianShifting(Shifting):
         position = state.position
         density = number_density(position, sim.neighbors, re, sim.kernel)
         concentration = density / n0
-        everyone = sim.all_particles
-        gradient = np.empty_like(position)
-        specialise(vector_pair_sum, sim.kernel.weight, coefficient=concentration_pair,
-                   component=along_pair)(
-            position, concentration, sim.neighbors.indptr, sim.neighbors.indices, sim.fluid,
-            everyone, re, position.shape[1] / n0, gradient)
-        shift = -self.diffusion(sim)[:, None] * gradient
+        shift = -self.diffusion(sim)[:, None] * self.concentration_gradient(sim, concentration)
         band = self.surface_band(sim, density)
         if self.surface_shift == "none":
             shift[band] = 0.0
         elif band.any():
             normal = self.surface_normal(sim)
-            along = np.einsum("nd,nd->n", shift, normal)
-            shift[band] -= along[band, None] * normal[band]
+            across = np.einsum("nd,nd->n", shift[band], normal[band])
+            shift[band] -= across[:, None] * normal[band]
+        if self.contact_line == "held" and band.any():
+            # where the surface meets a wall or plate, the surface's normal leans towards the
+            # wall standing above the water as far down as the band reaches: held there
+            walls = neighbours_of(position, sim.neighbors, re, sim.kernel, ~sim.fluid)
+            shift[band & neighbours_of(position, sim.neighbors, self.reach(sim), sim.kernel,
+                                       walls)] = 0.0
         length = np.linalg.norm(shift, axis=1)
         cap = self.largest_shift * s.spacing
         too_far = length > cap
         shift[too_far] *= (cap / length[too_far])[:, None]
         shift[~sim.fluid] = 0.0
         return shift
+
+    def concentration_gradient(self, sim, concentration):
+        """grad C at the fluid particles, over every particle. With the kernel's weight a
+        resting square lattice is a growing mode's equilibrium (its rows' shear); the
+        pressure gradient's own weight is the one the case chose so that a lattice under
+        pressure stays put, and a shift down grad C is that pressure's force with C for P
+        (``quintic-pair``: every lattice mode decays, `tools/shifting_modes.py`)."""
+        if self.operator == "pressure-gradient":
+            return sim.gradient.apply(sim.neighbourhood("gradient"), concentration, sim.fluid,
+                                      sim.all_particles)
+        position = sim.state.position
+        gradient = np.empty_like(position)
+        specialise(vector_pair_sum, sim.kernel.weight, coefficient=concentration_pair,
+                   component=along_pair)(
+            position, concentration, sim.neighbors.indptr, sim.neighbors.indices, sim.fluid,
+            sim.all_particles, sim.settings.radii["number_density"],
+            position.shape[1] / sim.n0["number_density"], gradient)
+        return gradient
 
     def diffusion(self, sim):
         """D_i (m^2) of dr_i = -D_i grad C_i. The fixed D moves a resting square lattice: its
@@ -114,15 +144,22 @@ class FickianShifting(Shifting):
         return self.speed_coefficient * s.spacing * s.dt * speed
 
     def surface_band(self, sim, density):
-        """Fluid within two number-density radii of a surface particle (flagged, or n below
-        ``surface_ratio`` n0): where grad C sees the air."""
+        """Fluid within grad C's radius of a particle within the number-density radius of a
+        surface particle (flagged, or n below ``surface_ratio`` n0): where grad C sees the
+        air (two number-density radii with the kernel's grad C)."""
         re, position = sim.settings.radii["number_density"], sim.state.position
         surface = sim.fluid & (sim.state.surface | (density < self.surface_ratio
                                                      * sim.n0["number_density"]))
         if not surface.any():
             return surface
         near = neighbours_of(position, sim.neighbors, re, sim.kernel, surface)
-        return sim.fluid & neighbours_of(position, sim.neighbors, re, sim.kernel, near)
+        return sim.fluid & neighbours_of(position, sim.neighbors, self.reach(sim), sim.kernel,
+                                         near)
+
+    def reach(self, sim):
+        """grad C's radius (m)."""
+        use = "gradient" if self.operator == "pressure-gradient" else "number_density"
+        return sim.settings.radii[use]
 
     def surface_normal(self, sim):
         """Unit sum_j w r_ij over every neighbour within the gradient's radius (zero where the
