@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
-from hypothesis import given, settings, strategies as st
+from hypothesis import example, given, settings, strategies as st
 from hypothesis.extra.numpy import arrays
 
 from particleflow.core.neighbors import find_neighbors
@@ -62,6 +62,8 @@ def test_the_shorter_radius_lists_are_the_close_pairs_of_it(points, radius, shar
                      elements=st.floats(-1.0, 1.0)),
        radius=st.floats(0.05, 0.8), share=st.floats(0.1, 0.9), margin=st.floats(0.0, 0.1),
        move=st.floats(0.0, 3.0), seed=st.integers(0, 1000))
+@example(points=np.array([[0.0, 0.8125]] + [[0.0, 0.0]] * 9), radius=0.796875, share=0.890625,
+         margin=0.09375, move=2.0, seed=0)  # moved beyond the whole lists' reach
 def test_inner_lists_with_a_margin_serve_loops_after_small_moves(points, radius, share,
                                                                  margin, move, seed):
     """Lists kept at r (1 + m) hold every pair closer than r after each particle moved by at
@@ -78,9 +80,12 @@ def test_inner_lists_with_a_margin_serve_loops_after_small_moves(points, radius,
     lists = searched.within(inner, moved)
     fits = (inner + 2.0 * largest) * (1.0 + 1e-9) <= inner * (1.0 + margin)
     assert (lists is not searched) == (fits and margin > 0.0) or largest == 0.0
+    # the whole lists reach r only while r + 2 d stays within the search's radius: a farther
+    # move is the caller's to search again after
+    reached = fits or (inner + 2.0 * largest) * (1.0 + 1e-9) <= radius
     for i, want in enumerate(brute_force(moved, inner)):
         got = lists.of(i)
-        assert np.isin(want, got).all(), i  # every close pair is there
+        assert np.isin(want, got).all() or not reached, i  # every close pair is there
         full = searched.of(i)
         assert np.array_equal(got, full[np.isin(full, got)]), i  # in the lists' order
     broken = moved.copy()
