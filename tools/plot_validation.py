@@ -5,7 +5,7 @@
     python tools/plot_validation.py peaks RUNDIR [--omega 5.39] [--smooth 0.01 | --impulse]
     python tools/plot_validation.py alternation RUNDIR [--probe P1] [--window 0.5]
     python tools/plot_validation.py summary RUNDIR [RUNDIR ...] --labels A B [--after 2.33] [--smooth 0.01]
-    python tools/plot_validation.py noise RUNDIR [RUNDIR ...] [--labels A B] [--after 2.33] [--smooth 0.01]
+    python tools/plot_validation.py noise RUNDIR [RUNDIR ...] [--labels A B] [--after 2.33] [--before 5] [--smooth 0.01]
     python tools/plot_validation.py snapshots RUNDIR [RUNDIR ...] --labels A B --time 5.4 --out PNG
     python tools/plot_validation.py difference RUNDIR_A RUNDIR_B [--smooth 0.01] [--window 0.5]
     python tools/plot_validation.py balance RUNDIR [--momentum momentum_x] [--pushing left_wall] [--opposing right_wall] [--every 0.1] [--out PNG]
@@ -229,10 +229,12 @@ def noise(args) -> None:
     print("|---" * (len(names) + 1) + "|")
     for label, run in zip(labels, args.runs):
         table = read_probes(run)
+        # a common end for runs of different lengths (one still going)
+        until = table["time"] <= (args.before if args.before is not None else np.inf)
         cells = []
         for name in names:
-            rms, mean_peak, raw_peak = probe_noise(table["time"], table[name], args.smooth,
-                                                   args.after)
+            rms, mean_peak, raw_peak = probe_noise(table["time"][until], table[name][until],
+                                                   args.smooth, args.after)
             cells.append(f"{rms:.0f} / {mean_peak / 1e3:.2f} / {raw_peak / 1e3:.2f} / "
                          f"{raw_peak / mean_peak:.2f}")
         print(f"| {label} | " + " | ".join(cells) + " |")
@@ -322,6 +324,7 @@ def main(argv=None) -> int:
     spread.add_argument("--labels", nargs="+")
     spread.add_argument("--probes", nargs="+", help="pressure probes (default: all)")
     spread.add_argument("--after", type=float, default=0.0, help="s")
+    spread.add_argument("--before", type=float, default=None, help="s (default: the end)")
     spread.add_argument("--smooth", type=float, default=0.01, help="moving-average window, s")
     spread.set_defaults(handler=noise)
     pair = commands.add_parser("difference")
