@@ -5,8 +5,8 @@ surface is near, and its velocity is carried to the new place by a first-order T
 Near the surface the concentration falls because the kernel's support is cut by the air, not
 because the particles are sparse: grad C there would push the rows below the surface up into
 it at every step (1.7e-3 l0 a step on the second row of still water at 8 mm). grad C_i reads
-C_j, and C_j reads j's own neighbours, so that reach is two number-density radii from a
-surface particle: the band kept to tangential shifts is that wide. Its normal is the fluid's
+C_j, and C_j reads j's own neighbours, so that reach is a number-density radius plus grad C's
+own from a surface particle: the band kept to tangential shifts is that wide. Its normal is the fluid's
 large-scale one, the weighted sum of the offsets to every neighbour over the gradient's
 radius: the normal of grad C itself would leave no tangential part at all."""
 
@@ -37,7 +37,8 @@ class FickianShifting(Shifting):
     reach beyond the number-density radius around the surface (a particle flagged, or with
     n_i below ``surface_ratio`` n0) only the part of dr along the surface is kept (normal: the
     unit weighted sum of the offsets to the neighbours over the gradient's radius), so the
-    surface neither diffuses nor draws the rows below it up; |dr| is capped at
+    surface neither diffuses nor draws the rows below it up; where that band comes within
+    reach of a wall or plate (the contact line) nothing is shifted; |dr| is capped at
     ``largest_shift`` l0. Then u_i += (grad u)_i dr_i (difference form over the fluid
     neighbours), so the velocity field is moved, not the particles' own values."""
 
@@ -95,9 +96,9 @@ class FickianShifting(Shifting):
         if self.contact_line == "held" and band.any():
             # where the surface meets a wall or plate, the surface's normal leans towards the
             # wall standing above the water as far down as the band reaches: held there
-            walls = neighbours_of(position, sim.neighbors, re, sim.kernel, ~sim.fluid)
+            beside_walls = neighbours_of(position, sim.neighbors, re, sim.kernel, ~sim.fluid)
             shift[band & neighbours_of(position, sim.neighbors, self.reach(sim), sim.kernel,
-                                       walls)] = 0.0
+                                       beside_walls)] = 0.0
         length = np.linalg.norm(shift, axis=1)
         cap = self.largest_shift * s.spacing
         too_far = length > cap
