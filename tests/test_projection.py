@@ -111,6 +111,27 @@ def test_exact_projection_without_stabilisation_leaves_no_divergence():
     assert np.linalg.norm(after) < 1e-4 * np.linalg.norm(before)
 
 
+@pytest.mark.parametrize("correction", ["clamped", "solved"])
+def test_the_correction_applies_the_solved_pressure_when_asked(correction):
+    # with the clamp on, the clamped field leaves divergence where the solve went below zero
+    # (the tiny dam break's separating toe); the solved field removes it as without the clamp
+    sim = _unstabilised()
+    assert sim.settings.clamp_negative_pressure
+    sim.settings.correction_pressure = correction
+    target = sim.carries & ~sim.state.surface
+    before = sim.projection.divergence(sim, sim.state.velocity, target)
+    where = sim.state.position.copy()
+    sim.pipeline.stage("pressure")(sim)
+    assert (sim.state.ppe_pressure < 0.0).any()
+    sim.pipeline.stage("correction")(sim)
+    sim.state.position = where
+    left = np.linalg.norm(sim.projection.divergence(sim, sim.state.velocity, target))
+    if correction == "solved":
+        assert left < 1e-4 * np.linalg.norm(before)
+    else:
+        assert left > 1e-3 * np.linalg.norm(before)
+
+
 def test_exact_projection_with_the_extrapolated_surface_is_an_orthogonal_projection():
     # with the surface rows extrapolated (P = S P) the system is S^T A S: the corrected
     # velocity is orthogonal to the range of G S, so S^T D u = 0 at every unknown row (and D u

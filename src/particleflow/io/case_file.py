@@ -59,6 +59,11 @@ SECTIONS: dict[str, dict[str, Param]] = {
         "preset": Param("default", "the set of models for the families a case does not name: "
                                    "default or paper", kind=str),
         "clamp_negative_pressure": Param(True, "set P < 0 to 0 after the solve", kind=bool),
+        "correction_pressure": Param("clamped", "the pressure the velocity correction "
+                                     "applies: the clamped field, or the PPE's solution "
+                                     "(solved), so that an exact projection stays exact where "
+                                     "the solve went below zero", kind=str,
+                                     choices=("clamped", "solved")),
         "neighbor_skin": Param(0.3, "how much farther than the largest radius the neighbour "
                                     "search reaches, in l0: its lists serve the next steps until "
                                     "a particle has moved half of it (0: a search every step; "

@@ -73,6 +73,7 @@ def build_simulation(case, registry: Registry | None = None):
         gravity=np.array(v["fluid"]["gravity"], dtype=np.float64), dt=v["time"]["dt"],
         end_time=v["time"]["end"], radii=radii,
         clamp_negative_pressure=v["scheme"]["clamp_negative_pressure"],
+        correction_pressure=v["scheme"]["correction_pressure"],
         neighbor_skin=v["scheme"]["neighbor_skin"] * spacing,
         compressibility=v["scheme"]["compressibility"])
     registry = registry or default_registry()

@@ -19,6 +19,10 @@ class Settings:
     #: divergence), laplacian (viscosity and PPE)
     radii: dict[str, float] = field(default_factory=dict)
     clamp_negative_pressure: bool = True
+    #: what the correction applies: the clamped field ("clamped", MPS-Basic) or the PPE's own
+    #: solution ("solved"), which keeps an exact projection exact where P < 0; see
+    #: stages.correction
+    correction_pressure: str = "clamped"
     #: how much farther than the largest radius the neighbour search reaches, m, so that its
     #: lists serve later steps until a particle has moved about half of it (core/neighbors.py,
     #: SkinLists; the lists each step are the search's at that radius either way)

@@ -318,11 +318,17 @@ def pressure(sim) -> None:
 
 
 def correction(sim) -> None:
+    """u = u* - dt/rho grad P (eq. 4). With ``correction_pressure = "solved"`` P is the PPE's
+    own solution, not the field clamped at zero: where the solve went below zero (the suction
+    at a submerged plate's tip) the clamped field leaves that particle's divergence in place,
+    the next solve asks for more suction, and the divergence grows step after step until the
+    configuration changes and the pressure around it jumps (docs/theory.md)."""
     state, s = sim.state, sim.settings
     fluid = sim.fluid
-    gradient = sim.projection.correction_gradient(sim, state.pressure)
+    pressure = state.ppe_pressure if s.correction_pressure == "solved" else state.pressure
+    gradient = sim.projection.correction_gradient(sim, pressure)
     if gradient is None:
-        gradient = sim.gradient.apply(sim.neighbourhood("gradient"), state.pressure, fluid,
+        gradient = sim.gradient.apply(sim.neighbourhood("gradient"), pressure, fluid,
                                       sim.carries)
     if not correction_update(state.position, state.velocity, gradient, fluid, s.dt, s.density):
         bad = np.flatnonzero(~np.isfinite(state.position).all(axis=1))
