@@ -6,6 +6,7 @@
     python tools/plot_validation.py alternation RUNDIR [--probe P1] [--window 0.5]
     python tools/plot_validation.py summary RUNDIR [RUNDIR ...] --labels A B [--after 2.33] [--smooth 0.01]
     python tools/plot_validation.py noise RUNDIR [RUNDIR ...] [--labels A B] [--after 2.33] [--before 5] [--smooth 0.01]
+    python tools/plot_validation.py spikes RUNDIR [RUNDIR ...] [--labels A B] [--after 2.33] [--before 5] [--threshold 200]
     python tools/plot_validation.py snapshots RUNDIR [RUNDIR ...] --labels A B --time 5.4 --out PNG
     python tools/plot_validation.py difference RUNDIR_A RUNDIR_B [--smooth 0.01] [--window 0.5]
     python tools/plot_validation.py balance RUNDIR [--momentum momentum_x] [--pushing left_wall] [--opposing right_wall] [--every 0.1] [--out PNG]
@@ -21,7 +22,9 @@ largest |a - b| against the largest |a|): two settings whose difference grows li
 runs differing only by round-off are the same physics. ``noise`` prints, per run and pressure
 probe, the rms of the raw record about its moving mean, the largest moving mean and raw value
 and their ratio: the noise a moving mean hides, which need not alternate step by step.
-``balance`` prints, every ``--every`` s, the water's momentum change and the impulse of the
+``spikes`` counts, per run and pressure probe, the steps whose raw value is more than
+``--threshold`` Pa from the mean of the steps before and after (the alternation index of one
+step) and prints the largest and when it came. ``balance`` prints, every ``--every`` s, the water's momentum change and the impulse of the
 walls' pressure forces (``force`` and ``momentum`` probes, e.g. examples/dam_break_walls.toml),
 their difference, and the same over each interval alone; ``--out`` plots both, raw.
 """
@@ -240,6 +243,32 @@ def noise(args) -> None:
         print(f"| {label} | " + " | ".join(cells) + " |")
 
 
+def spikes(args) -> None:
+    """One row per run: for each pressure probe after ``--after`` s, how many steps depart by
+    more than ``--threshold`` Pa from the mean of their two neighbours in time, and the largest
+    departure with its time (a markdown table; probes.csv holds every step)."""
+    labels = args.labels or [Path(r).name for r in args.runs]
+    names = [p["name"] for p in _manifest(args.runs[0])["case"]["probes"]
+             if p["type"] == "pressure"]
+    print("| run | " + " | ".join(f"{n}: steps over {args.threshold:g} Pa / largest (Pa, s)"
+                                   for n in names) + " |")
+    print("|---" * (len(names) + 1) + "|")
+    for label, run in zip(labels, args.runs):
+        table = read_probes(run)
+        t = table["time"]
+        keep = (t > args.after) & (t <= (args.before if args.before is not None else np.inf))
+        cells = []
+        for name in names:
+            departure = alternation_index(table[name][keep])
+            if departure.size == 0:
+                cells.append("-")
+                continue
+            worst = int(np.argmax(departure))
+            cells.append(f"{int((departure > args.threshold).sum())} / "
+                         f"{departure[worst]:.0f} at {t[keep][worst + 1]:.4f}")
+        print(f"| {label} | " + " | ".join(cells) + " |")
+
+
 def balance(args) -> None:
     """The water's momentum change against the walls' pressure impulse (a markdown table)."""
     table = read_probes(args.run)
@@ -327,6 +356,13 @@ def main(argv=None) -> int:
     spread.add_argument("--before", type=float, default=None, help="s (default: the end)")
     spread.add_argument("--smooth", type=float, default=0.01, help="moving-average window, s")
     spread.set_defaults(handler=noise)
+    single = commands.add_parser("spikes")
+    single.add_argument("runs", nargs="+")
+    single.add_argument("--labels", nargs="+")
+    single.add_argument("--after", type=float, default=0.0, help="s")
+    single.add_argument("--before", type=float, default=None, help="s (default: the end)")
+    single.add_argument("--threshold", type=float, default=200.0, help="Pa")
+    single.set_defaults(handler=spikes)
     pair = commands.add_parser("difference")
     pair.add_argument("runs", nargs=2)
     pair.add_argument("--smooth", type=float, default=0.0, help="moving-average window, s")

@@ -1,0 +1,133 @@
+"""Where one step's pressure jump comes from: a run resumed from one of its checkpoints and
+stepped, with what the PPE saw around a point.
+
+    python tools/pressure_jump.py RUN --checkpoint CK --steps FIRST LAST --centre X Z [--radius 2.2]
+    python tools/pressure_jump.py RUN --checkpoint CK --steps FIRST LAST --shift-variants
+
+Every step from FIRST to LAST prints the pressure probes, the median change of the pressure
+from the step before in rings about the centre (tank frame, m), and each fluid particle within
+``--radius`` l0 of it: its offset in l0, velocity, n/n0, the clamped pressure (``pressure``),
+the PPE's own solution (``ppe_pressure``) and its right-hand side. With ``--shift-variants``
+step FIRST is run four ways (as run; no shift; the shift's displacement without its velocity
+carry; the carry alone) and the steps after it as run, so that a jump the step's shift causes
+shows as a difference between the rows. The run folder's manifest gives the case and its
+models; a checkpoint of the same run gives the start (``--set output.checkpoints_kept=0
+--set output.checkpoint_every=T`` keeps them all).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from particleflow.io.case_file import build_simulation
+from particleflow.io.checkpoint import read_checkpoint, restore_checkpoint, write_checkpoint
+from particleflow.io.runner import recorded_case
+from particleflow.scheme import stages
+from particleflow.scheme.simulation import single_threaded_blas
+
+RINGS = (0.0, 0.02, 0.05, 0.1, 0.2, 0.4)  # m
+
+
+def _simulation(run: Path, checkpoint: str):
+    sim = build_simulation(recorded_case(json.loads((run / "manifest.json").read_text())))
+    restore_checkpoint(sim, read_checkpoint(checkpoint))
+    seen = {}
+    solve_rhs = sim.source.rhs
+
+    def rhs(inputs):
+        seen["rhs"] = np.asarray(solve_rhs(inputs)).copy()
+        return seen["rhs"]
+
+    sim.source.rhs = rhs
+    return sim, seen
+
+
+def _probes(sim) -> str:
+    return " ".join(f"{p.name} {v:.1f}" for p, v in zip(sim.probes, sim.probe_values)
+                    if p.probe_type == "pressure")
+
+
+def _shift_stage(kind: str):
+    def stage(sim):
+        state = sim.state
+        if kind == "no shift":
+            return
+        position, velocity = state.position.copy(), state.velocity.copy()
+        sim.shifting.apply(sim)
+        if kind == "no carry":
+            state.velocity[:] = velocity
+        elif kind == "carry only":
+            state.position[:] = position
+    return stage
+
+
+def trace(args) -> None:
+    sim, seen = _simulation(Path(args.run), args.checkpoint)
+    first, last = args.steps
+    l0 = sim.settings.spacing
+    n0 = sim.n0["number_density"]
+    centre = np.asarray(args.centre, dtype=np.float64)
+    with single_threaded_blas():
+        while sim.state.step < first - 1:
+            sim.step()
+        previous = sim.state.pressure.copy()
+        while sim.state.step < last:
+            sim.step()
+            state = sim.state
+            where = sim.motion.to_tank_frame(state.time, state.position)
+            distance = np.linalg.norm(where - centre, axis=1)
+            change = state.pressure - previous
+            rings = " ".join(
+                f"[{lo:g},{hi:g}) {np.median(change[sim.fluid & (distance >= lo) & (distance < hi)]):+.0f}"
+                for lo, hi in zip(RINGS[:-1], RINGS[1:])
+                if (sim.fluid & (distance >= lo) & (distance < hi)).any())
+            below = int((sim.fluid & (state.ppe_pressure < 0.0)).sum())
+            print(f"step {state.step} (t = {state.time:.4f} s) {_probes(sim)} | dP by distance "
+                  f"(m): {rings} | fluid solved below 0: {below}")
+            for i in np.flatnonzero(sim.fluid & (distance < args.radius * l0)):
+                offset = (where[i] - centre) / l0
+                print(f"    {i:6d} at ({offset[0]:+.2f}, {offset[1]:+.2f}) l0  u ("
+                      f"{state.velocity[i, 0]:+.3f}, {state.velocity[i, 1]:+.3f}) m/s  n/n0 "
+                      f"{state.number_density[i] / n0:.3f}  P {state.pressure[i]:8.0f}  solved "
+                      f"{state.ppe_pressure[i]:8.0f}  rhs {seen['rhs'][i]:+.3e}")
+            previous = state.pressure.copy()
+
+
+def variants(args) -> None:
+    sim, _ = _simulation(Path(args.run), args.checkpoint)
+    first, last = args.steps
+    with single_threaded_blas():
+        while sim.state.step < first - 1:
+            sim.step()
+        saved = write_checkpoint(tempfile.mkdtemp(), sim, keep=0)
+        for kind in ("as run", "no shift", "no carry", "carry only"):
+            restore_checkpoint(sim, read_checkpoint(saved))
+            sim.pipeline.replace("shift", _shift_stage(kind))
+            while sim.state.step < last:
+                sim.step()
+                sim.pipeline.replace("shift", stages.shift)
+                print(f"{kind:10s} step {sim.state.step}: {_probes(sim)}")
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("run")
+    parser.add_argument("--checkpoint", required=True)
+    parser.add_argument("--steps", type=int, nargs=2, required=True, metavar=("FIRST", "LAST"))
+    parser.add_argument("--centre", type=float, nargs=2, default=(0.0, 0.0), metavar=("X", "Z"))
+    parser.add_argument("--radius", type=float, default=2.2, help="in l0")
+    parser.add_argument("--shift-variants", action="store_true")
+    args = parser.parse_args(argv)
+    if args.steps[1] < args.steps[0]:
+        parser.error("--steps: LAST before FIRST")
+    (variants if args.shift_variants else trace)(args)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
