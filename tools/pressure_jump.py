@@ -66,9 +66,16 @@ def _shift_stage(kind: str):
     return stage
 
 
+def _start(sim, first: int) -> None:
+    if first <= sim.state.step:
+        raise SystemExit(f"--steps: FIRST must come after the checkpoint's step "
+                         f"{sim.state.step}")
+
+
 def trace(args) -> None:
     sim, seen = _simulation(Path(args.run), args.checkpoint)
     first, last = args.steps
+    _start(sim, first)
     l0 = sim.settings.spacing
     n0 = sim.n0["number_density"]
     centre = np.asarray(args.centre, dtype=np.float64)
@@ -101,6 +108,7 @@ def trace(args) -> None:
 def variants(args) -> None:
     sim, _ = _simulation(Path(args.run), args.checkpoint)
     first, last = args.steps
+    _start(sim, first)
     with single_threaded_blas():
         while sim.state.step < first - 1:
             sim.step()
