@@ -219,6 +219,12 @@ def summary(args) -> None:
         print(f"| {label} | " + " | ".join(cells) + " |")
 
 
+def _before(table, args) -> np.ndarray:
+    """The rows up to ``--before`` s: a common end for runs of different lengths (one still
+    going)."""
+    return table["time"] <= (args.before if args.before is not None else np.inf)
+
+
 def noise(args) -> None:
     """One row per run: for each pressure probe after ``--after`` s, the rms of raw minus its
     ``--smooth`` s moving mean (Pa), the largest moving mean and raw value (kPa) and their
@@ -232,8 +238,7 @@ def noise(args) -> None:
     print("|---" * (len(names) + 1) + "|")
     for label, run in zip(labels, args.runs):
         table = read_probes(run)
-        # a common end for runs of different lengths (one still going)
-        until = table["time"] <= (args.before if args.before is not None else np.inf)
+        until = _before(table, args)
         cells = []
         for name in names:
             rms, mean_peak, raw_peak = probe_noise(table["time"][until], table[name][until],
@@ -256,7 +261,7 @@ def spikes(args) -> None:
     for label, run in zip(labels, args.runs):
         table = read_probes(run)
         t = table["time"]
-        keep = (t > args.after) & (t <= (args.before if args.before is not None else np.inf))
+        keep = (t > args.after) & _before(table, args)
         cells = []
         for name in names:
             departure = alternation_index(table[name][keep])

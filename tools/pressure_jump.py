@@ -112,9 +112,10 @@ def variants(args) -> None:
     with single_threaded_blas():
         while sim.state.step < first - 1:
             sim.step()
-        saved = write_checkpoint(tempfile.mkdtemp(), sim, keep=0)
+        with tempfile.TemporaryDirectory() as folder:
+            saved = read_checkpoint(write_checkpoint(folder, sim, keep=0))
         for kind in ("as run", "no shift", "no carry", "carry only"):
-            restore_checkpoint(sim, read_checkpoint(saved))
+            restore_checkpoint(sim, saved)
             sim.pipeline.replace("shift", _shift_stage(kind))
             while sim.state.step < last:
                 sim.step()
