@@ -3,6 +3,7 @@ stepped, with what the PPE saw around a point.
 
     python tools/pressure_jump.py RUN --checkpoint CK --steps FIRST LAST --centre X Z [--radius 2.2]
     python tools/pressure_jump.py RUN --checkpoint CK --steps FIRST LAST --shift-variants
+    python tools/pressure_jump.py RUN --checkpoint CK --steps FIRST LAST --centre X Z --picture OUT.png
 
 Every step from FIRST to LAST prints the pressure probes, the median change of the pressure
 from the step before in rings about the centre (tank frame, m), and each fluid particle within
@@ -10,7 +11,9 @@ from the step before in rings about the centre (tank frame, m), and each fluid p
 the PPE's own solution (``ppe_pressure``) and its right-hand side. With ``--shift-variants``
 step FIRST is run four ways (as run; no shift; the shift's displacement without its velocity
 carry; the carry alone) and the steps after it as run, so that a jump the step's shift causes
-shows as a difference between the rows. The run folder's manifest gives the case and its
+shows as a difference between the rows. ``--picture`` draws the fluid within ``--reach`` m of the
+centre (a square) at step LAST, coloured by the PPE's own solution and by n/n0, with its
+velocity, and the wall particles in black. The run folder's manifest gives the case and its
 models; a checkpoint of the same run gives the start (``--set output.checkpoints_kept=0
 --set output.checkpoint_every=T`` keeps them all).
 """
@@ -103,6 +106,42 @@ def trace(args) -> None:
                       f"{state.number_density[i] / n0:.3f}  P {state.pressure[i]:8.0f}  solved "
                       f"{state.ppe_pressure[i]:8.0f}  rhs {seen['rhs'][i]:+.3e}")
             previous = state.pressure.copy()
+    if args.picture:
+        picture(sim, centre, args.reach, args.picture)
+
+
+def picture(sim, centre, reach: float, out: str) -> None:
+    """The fluid near ``centre`` (tank frame) at the current step: the PPE's solution and
+    n/n0, velocity arrows, the walls' particles in black."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    state = sim.state
+    where = sim.motion.to_tank_frame(state.time, state.position)
+    near = np.all(np.abs(where - centre) < reach, axis=1)
+    fluid, walls = near & sim.fluid, near & ~sim.fluid
+    figure = Figure(figsize=(12, 4.6))
+    FigureCanvasAgg(figure)
+    panels = ((state.ppe_pressure, "PPE solution (Pa)", None),
+              (state.number_density / sim.n0["number_density"], "n / n0", (0.85, 1.15)))
+    for index, (value, label, limits) in enumerate(panels):
+        axes = figure.add_subplot(1, 2, index + 1)
+        if limits is None:
+            largest = float(np.abs(value[fluid]).max()) if fluid.any() else 1.0
+            limits = (-largest, largest)
+        dots = axes.scatter(where[fluid, 0], where[fluid, 1], c=value[fluid], s=16,
+                            cmap="coolwarm", vmin=limits[0], vmax=limits[1])
+        axes.scatter(where[walls, 0], where[walls, 1], c="k", s=6, marker="s")
+        axes.quiver(where[fluid, 0], where[fluid, 1], state.velocity[fluid, 0],
+                    state.velocity[fluid, 1], scale=20, width=0.002)
+        axes.set_aspect("equal")
+        axes.set_xlabel("x (m, tank frame)")
+        axes.set_ylabel("z (m)")
+        axes.set_title(f"step {state.step}, t = {state.time:.4f} s")
+        figure.colorbar(dots, ax=axes, label=label)
+    figure.tight_layout()
+    figure.savefig(out, dpi=75)
+    print(f"wrote {out}")
 
 
 def variants(args) -> None:
@@ -131,9 +170,17 @@ def main(argv=None) -> int:
     parser.add_argument("--centre", type=float, nargs=2, default=(0.0, 0.0), metavar=("X", "Z"))
     parser.add_argument("--radius", type=float, default=2.2, help="in l0")
     parser.add_argument("--shift-variants", action="store_true")
+    parser.add_argument("--picture", metavar="PNG", help="draw the fluid near the centre at "
+                        "step LAST into this file")
+    parser.add_argument("--reach", type=float, default=0.1,
+                        help="half the picture's width, m")
     args = parser.parse_args(argv)
     if args.steps[1] < args.steps[0]:
         parser.error("--steps: LAST before FIRST")
+    if args.picture and args.shift_variants:
+        parser.error("--picture: not with --shift-variants")
+    if not args.reach > 0.0:
+        parser.error("--reach: must be > 0")
     (variants if args.shift_variants else trace)(args)
     return 0
 
