@@ -34,6 +34,19 @@ class PluginStage:
     def describe(self) -> dict[str, Any]:
         return {"name": self.name, **self.parameters}
 
+    def configure(self, values: dict[str, Any]) -> None:
+        """Read what the stage needs of the case (its validated values) when the simulation
+        is built; nothing by default."""
+
+    def checkpoint_state(self) -> dict[str, Any]:
+        """Arrays the stage carries from step to step, for checkpoints (none by default), so
+        that a resumed run repeats the uninterrupted one."""
+        return {}
+
+    def restore_state(self, arrays: dict[str, Any]) -> None:
+        """Take back what :meth:`checkpoint_state` gave (an empty table: a checkpoint written
+        without it)."""
+
 
 class Pipeline:
     def __init__(self, stages: list[tuple[str, Stage]]):
@@ -76,6 +89,10 @@ class Pipeline:
 
     def remove(self, name: str) -> None:
         del self._stages[self._index(name)]
+
+    def placed(self) -> list[tuple[str, PluginStage]]:
+        """The registered stages placed in this time step, as (name, stage)."""
+        return [(name, stage) for name, stage in self._stages if isinstance(stage, PluginStage)]
 
     def stage(self, name: str) -> Stage:
         return self._stages[self._index(name)][1]

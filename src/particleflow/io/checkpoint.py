@@ -4,7 +4,8 @@
 pressure for the warm start, number density, surface mask, reference positions, a renormalising
 gradient's relaxed correction, time, step),
 the neighbour lists the next step's explicit stage reuses, and whatever each component carries
-between steps (``Component.checkpoint_state``: the AMG solver's build matrix and rebuild age).
+between steps (``Component.checkpoint_state``: the AMG solver's build matrix and rebuild age;
+a placed stage's ``PluginStage.checkpoint_state``: the trapped air's pockets).
 Probes read the state afresh each step and the motion is a function of time, so nothing else
 is needed for a resumed run to repeat the uninterrupted one to the last bit.
 
@@ -49,6 +50,9 @@ def write_checkpoint(run_folder: str | Path, sim, keep: int = 2) -> Path:
     for family, component in sim.components.items():
         for key, value in component.checkpoint_state().items():
             arrays[f"component.{family}.{key}"] = np.asarray(value)
+    for name, stage in sim.pipeline.placed():
+        for key, value in stage.checkpoint_state().items():
+            arrays[f"stage.{name}.{key}"] = np.asarray(value)
     folder = checkpoint_folder(run_folder)
     folder.mkdir(parents=True, exist_ok=True)
     target = folder / f"step_{state.step:09d}.npz"
@@ -170,5 +174,9 @@ def restore_checkpoint(sim, arrays: dict[str, np.ndarray]) -> None:
         prefix = f"component.{family}."
         component.restore_state({key[len(prefix):]: value for key, value in arrays.items()
                                  if key.startswith(prefix)})
+    for name, stage in sim.pipeline.placed():
+        prefix = f"stage.{name}."
+        stage.restore_state({key[len(prefix):]: value for key, value in arrays.items()
+                             if key.startswith(prefix)})
     sim.refresh_masks()
     sim.read_probes()

@@ -125,3 +125,10 @@ def preset_name(entry) -> str:
 @hookimpl
 def particleflow_components():
     return BUILTINS
+
+
+@hookimpl
+def particleflow_stages():
+    from ..scheme.air.stage import TrappedAir
+
+    return [TrappedAir]

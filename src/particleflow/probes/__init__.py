@@ -1,6 +1,7 @@
 """The built-in probe types, registered through the hook a plugin's probes use too."""
 
 from ..core.hookspecs import hookimpl
+from .air_pocket import AirPocketProbe
 from .axis import CentroidProbe, ExtentProbe, MomentumProbe
 from .elevation import ElevationProbe
 from .force import WallForceProbe
@@ -8,7 +9,7 @@ from .pressure import PressureProbe
 from .runup import RunUpProbe
 
 BUILTINS = (PressureProbe, WallForceProbe, ElevationProbe, RunUpProbe, ExtentProbe, CentroidProbe,
-            MomentumProbe)
+            MomentumProbe, AirPocketProbe)
 
 
 @hookimpl

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..core.params import REQUIRED, Param
 from ..core.probe import GaugeProbe
-from .loops import _wendland, surface_height
+from .loops import lattice_sum, surface_height
 
 
 class ElevationProbe(GaugeProbe):
@@ -31,9 +31,7 @@ class ElevationProbe(GaugeProbe):
         self.ceiling = tank["height"] if tank["roof"] else np.inf
         self.radius = support * spacing
         # the kernel sum of a full lattice around a point: the interior value of the sum
-        offsets = np.arange(-int(support) - 1, int(support) + 2) * spacing
-        grid = np.hypot(*np.meshgrid(offsets + 0.5 * spacing, offsets + 0.5 * spacing))
-        self.normal = float(sum(_wendland(q) for q in (grid / self.radius).ravel()))
+        self.normal = lattice_sum(self.radius, spacing)
 
     def read(self, simulation) -> float:
         state = simulation.state

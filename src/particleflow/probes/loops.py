@@ -63,6 +63,16 @@ def _wendland(q):
     return a * a * a * a * (1.0 + 4.0 * q)
 
 
+def lattice_sum(radius, spacing):
+    """The Wendland C2 sum (support ``radius``) at a point midway between the sites of a full
+    square lattice of ``spacing``: the value a kernel-sum gauge or occupancy takes inside the
+    water, which the sums are divided by."""
+    span = int(radius / spacing) + 1
+    offsets = (np.arange(-span, span + 1) + 0.5) * spacing
+    distance = np.hypot(*np.meshgrid(offsets, offsets))
+    return float(sum(_wendland(q) for q in (distance / radius).ravel()))
+
+
 @nb.njit(cache=True)
 def surface_height(position, fluid, solid, origin, axes, x, radius, step, bottom, normal):
     """The lowest tank-frame height above ``bottom`` on the vertical through tank-frame x where

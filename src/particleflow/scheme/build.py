@@ -79,4 +79,6 @@ def build_simulation(case, registry: Registry | None = None):
     registry = registry or default_registry()
     probes = [registry.probes[probe["type"]].cls(probe, v) for probe in v["probes"]]
     pipeline = build_pipeline(v.get("stages", []), registry)
+    for _, stage in pipeline.placed():
+        stage.configure(v)
     return Simulation(state, components, settings, probes, pipeline)

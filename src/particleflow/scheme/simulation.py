@@ -52,6 +52,11 @@ class Simulation:
         self.surface_share = None
         self.wall_share = None  # the boundary's soft waterline shares (surface stage)
         self.ppe_system = None  # the last PPE (matrix, rhs, solution, free rows) solved
+        # the trapped air's part of the pressure by particle and its pockets (the trapped-air
+        # stage), and the PPE's clamped part the correction applies when there is air
+        self.air_pressure = None
+        self.air_pockets = []
+        self.corrected_pressure = None
         self.timings: dict[str, float] = {}
         self.probe_values: list[float] = []
         #: the compiled loops' thread count, adapted to the machine's load (scheme/threads.py)

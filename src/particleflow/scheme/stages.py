@@ -269,6 +269,9 @@ def pressure(sim) -> None:
         if surface_map is not None:
             surface_map, fluid_surface = _surface_condition(sim, dirichlet, surface)
     free = ~dirichlet[rows]
+    air = sim.air_pressure
+    if air is not None:
+        _push_by_air(sim, air)
     inputs = SourceInputs(
         s.density, s.dt, state.number_density, sim.n0["number_density"],
         lambda: sim.projection.divergence(sim, state.velocity, sim.carries & ~dirichlet),
@@ -313,8 +316,34 @@ def pressure(sim) -> None:
         result[rows] = solution if extrapolation is None else restore(solution)
     state.ppe_pressure = result.copy()
     if s.clamp_negative_pressure:
-        np.maximum(result, 0.0, out=result)
-    state.pressure = result
+        # on the whole pressure, q + P: the PPE's part may go down to -q
+        np.maximum(result, 0.0 if air is None else -air, out=result)
+    sim.corrected_pressure = None if air is None else result
+    state.pressure = result if air is None else result + air
+
+
+def _push_by_air(sim, air) -> None:
+    """The trapped air's part q of the pressure (``sim.air_pressure``, the ``trapped-air``
+    stage) as a known force: u* -= dt/rho G' q (r* with it), so that the PPE, whose source is
+    this u*'s divergence, solves for the rest, P - q, with the free surface at 0 (docs/theory.md,
+    "Trapped air"). G' is the correction's gradient in its difference form, sum_j (q_j - q_i)
+    ... = G q - q_i G 1: a pocket's uniform pressure exerts no force on the water at its
+    surface, as the gas beyond, which carries no particles, would balance it; the pair form
+    would push that water into the pocket with 2 q_i."""
+    state, s = sim.state, sim.settings
+    gradient = sim.projection.correction_gradient(sim, air)
+    if gradient is None:
+        def apply(field):
+            return sim.gradient.apply(sim.neighbourhood("gradient"), field, sim.fluid,
+                                      sim.carries)
+    else:  # a gradient with images is affine in P (the walls' heads): its linear part
+        heads = sim.projection.correction_gradient(sim, np.zeros_like(air))
+
+        def apply(field):
+            return sim.projection.correction_gradient(sim, field) - heads
+    ones = np.where(sim.carries, 1.0, 0.0)
+    gradient = apply(air) - air[:, None] * apply(ones)
+    correction_update(state.position, state.velocity, gradient, sim.fluid, s.dt, s.density)
 
 
 def correction(sim) -> None:
@@ -325,7 +354,10 @@ def correction(sim) -> None:
     configuration changes and the pressure around it jumps (docs/theory.md)."""
     state, s = sim.state, sim.settings
     fluid = sim.fluid
-    pressure = state.ppe_pressure if s.correction_pressure == "solved" else state.pressure
+    if s.correction_pressure == "solved":
+        pressure = state.ppe_pressure
+    else:  # the trapped air's part was applied before the solve
+        pressure = state.pressure if sim.corrected_pressure is None else sim.corrected_pressure
     gradient = sim.projection.correction_gradient(sim, pressure)
     if gradient is None:
         gradient = sim.gradient.apply(sim.neighbourhood("gradient"), pressure, fluid,
