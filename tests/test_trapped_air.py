@@ -190,3 +190,14 @@ def test_a_run_with_a_pocket_resumes_to_the_bit(tmp_path):
     assert np.array_equal(sim.state.position, again.state.position)
     assert np.array_equal(sim.state.pressure, again.state.pressure)
     assert again.probe_values == sim.probe_values
+
+
+def test_a_particle_far_from_the_water_is_named_not_gridded():
+    from particleflow.core.errors import SimulationError
+
+    sim = _submerged_pocket(True, 0.01)
+    sim.step()
+    ((_, stage),) = sim.pipeline.placed()
+    sim.state.position[0] = (1.0e3, 1.0e3)
+    with pytest.raises(SimulationError, match="trapped-air grid"):
+        stage(sim)

@@ -7,12 +7,15 @@ import math
 
 import numpy as np
 
-from ...core.errors import CaseError
+from ...core.errors import CaseError, SimulationError
 from ...core.params import Param
 from ...core.pipeline import PluginStage
 from ...probes.loops import lattice_sum
 from .grid import nearest_pocket, occupancy, void_regions
 from .pockets import Pocket, bounding_boxes, classify, follow, volumes
+
+#: the most cells the occupancy grid may have (8 bytes of occupancy and 8 of label each)
+MAX_CELLS = 20_000_000
 
 #: the occupancy level taken as the water's edge (the wave gauges' level, probes/elevation.py)
 EDGE = 0.5
@@ -88,6 +91,10 @@ class TrappedAir(PluginStage):
         pad = radius + 2.0 * cell
         origin = position.min(axis=0) - pad
         nx, ny = (np.ceil((position.max(axis=0) + pad - origin) / cell)).astype(int)
+        if nx * ny > MAX_CELLS:
+            raise SimulationError(f"step {state.step + 1}: the particles span {nx} x {ny} "
+                                  f"cells of {cell:g} m, more than the trapped-air grid's "
+                                  f"{MAX_CELLS:,} (particles far from the water?)")
         phi = occupancy(position, origin, cell, int(nx), int(ny), radius,
                         lattice_sum(radius, spacing))
         label, cells, edge = void_regions(phi, EDGE)
