@@ -39,7 +39,7 @@ class TrappedAir(PluginStage):
     inside: the air above the water is taken as vented. Regions smaller than ``min_area`` l0^2
     are taken as water.
 
-    What it is for, and what not: a pocket the water holds closed over many steps (a bubble, air
+    What it is for, and what not: a pocket the water holds closed and whole (a bubble, air
     under a plate); in the violent sloshing case the pockets that the landing jet closes at 4 mm
     open and close again from step to step through gaps of a spacing, and the model then gives
     pockets of -33 kPa to 2.4 MPa (docs/validation.md, "Air in the narrow plate's pocket"). It
