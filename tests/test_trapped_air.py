@@ -201,3 +201,28 @@ def test_a_particle_far_from_the_water_is_named_not_gridded():
     sim.state.position[0] = (1.0e3, 1.0e3)
     with pytest.raises(SimulationError, match="trapped-air grid"):
         stage(sim)
+
+
+def test_a_piece_cut_off_a_pocket_stays_its_own():
+    from particleflow.scheme.air.pockets import attach_small
+
+    # a 4 x 4 hole (x 8-11, y 6-9 in cells of l0), a 2 x 2 hole one particle away from it
+    # (x 13-14, y 7-8: too small to be a pocket), and a 2 x 2 hole far away (x 2-3, y 15-16)
+    points = _lattice_with_hole()
+    cells_of = np.floor(points / SPACING).astype(int)
+    gone = np.zeros(len(points), dtype=bool)
+    for x0, y0 in ((13, 7), (2, 15)):
+        gone |= (cells_of[:, 0] >= x0) & (cells_of[:, 0] < x0 + 2) & \
+            (cells_of[:, 1] >= y0) & (cells_of[:, 1] < y0 + 2)
+    position = points[~gone]
+    radius, cell = 2.0 * SPACING, 0.5 * SPACING
+    origin = position.min(axis=0) - radius - 2 * cell
+    phi, (label, cells, edge) = _regions(position)
+    kind = classify(cells, edge, cell * cell, 4 * SPACING ** 2, closed=False)
+    assert (kind >= 0).sum() == 1 and (kind == -2).sum() == 2
+
+    def at(x, y):  # the region of the cell at (x, y) m
+        return label[int((x - origin[0]) / cell), int((y - origin[1]) / cell)]
+
+    attach_small(label, kind, origin, cell, 2.0 * SPACING)
+    assert kind[at(0.14, 0.08)] == 0 and kind[at(0.03, 0.16)] == -2

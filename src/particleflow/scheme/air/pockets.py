@@ -45,6 +45,29 @@ def classify(cells, edge, cell_area, min_area, closed):
     return kind
 
 
+def attach_small(label, kind, origin, cell, reach):
+    """Give each region too small to be a pocket (kind -2) to the pocket whose void is nearest
+    to one of its cells within ``reach``, if no open air is nearer: a piece of a pocket that a
+    particle between them cuts off for a step or two stays part of its gas and its volume
+    (else the pocket's volume jumps by the piece's as it comes and goes). ``kind`` is changed
+    in place."""
+    small = np.flatnonzero(kind == -2)
+    if small.size == 0 or kind.max() < 0:
+        return kind
+    ix, iy = np.nonzero(label >= 0)
+    regions = label[ix, iy]
+    mine = kind[regions] == -2
+    ix, iy, regions = ix[mine], iy[mine], regions[mine]
+    centres = np.column_stack([origin[0] + (ix + 0.5) * cell, origin[1] + (iy + 0.5) * cell])
+    distance, nearest = nearest_pocket(centres, origin, cell, label, kind, reach)
+    near = nearest >= 0
+    if near.any():
+        order = np.lexsort((distance[near], regions[near]))  # by region, nearest first
+        region, first = np.unique(regions[near][order], return_index=True)
+        kind[region] = nearest[near][order][first]
+    return kind
+
+
 def bounding_boxes(label, kind, pockets, margin):
     """Each pocket's cells' index box, widened by ``margin`` cells and cut to the grid:
     (pockets, 4) as x-low, x-high (exclusive), y-low, y-high."""

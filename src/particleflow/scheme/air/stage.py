@@ -12,7 +12,7 @@ from ...core.params import Param
 from ...core.pipeline import PluginStage
 from ...probes.loops import lattice_sum
 from .grid import nearest_pocket, occupancy, void_regions
-from .pockets import Pocket, bounding_boxes, classify, follow, volumes
+from .pockets import Pocket, attach_small, bounding_boxes, classify, follow, volumes
 
 #: the most cells the occupancy grid may have (8 bytes of occupancy and 8 of label each)
 MAX_CELLS = 20_000_000
@@ -104,6 +104,7 @@ class TrappedAir(PluginStage):
             self.pockets = []
             sim.air_pressure, sim.air_pockets = None, []
             return
+        attach_small(label, kind, origin, cell, self.border * spacing)
         reach = self.taper * spacing
         boxes = bounding_boxes(label, kind, count, int(math.ceil(reach / cell)))
         volume, centre = volumes(phi, label, kind,
