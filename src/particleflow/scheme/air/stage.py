@@ -42,8 +42,8 @@ class TrappedAir(PluginStage):
     What it is for, and what not: a pocket the water holds closed and whole (a bubble, air
     under a plate); in the violent sloshing case the pockets that the landing jet closes at 4 mm
     open and close again from step to step through gaps of a spacing, and the model then gives
-    pockets of -33 kPa to 2.4 MPa (docs/validation.md, "Air in the narrow plate's pocket"). It
-    is not a default. Place it before the pressure stage::
+    pockets of megapascals and the run blows up (docs/validation.md, "Air in the narrow
+    plate's pocket"). It is not a default. Place it before the pressure stage::
 
         [[stages]]
         name = "trapped-air"
