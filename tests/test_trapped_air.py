@@ -70,14 +70,14 @@ def test_a_pocket_keeps_p_v_gamma_and_shares_its_gas_when_it_splits():
     owner = np.full(20, -1)
     last = [_pocket(1.0, 0.0, np.arange(10))]
     owner[:10] = 0
-    (squeezed,) = follow(last, owner, [np.arange(10)], np.array([0.9]), np.zeros((1, 2)), 1.4,
+    (squeezed,) = follow(last, owner, [np.arange(10)], np.array([0.9]), 1.4,
                          1e5)
     assert squeezed.pressure == pytest.approx(1e5 * (1 / 0.9) ** 1.4 - 1e5, rel=1e-12)
-    halves = follow(last, owner, [np.arange(5), np.arange(5, 10)], np.array([0.45, 0.45]),
-                    np.zeros((2, 2)), 1.4, 1e5)
+    halves = follow(last, owner, [np.arange(5), np.arange(5, 10)], np.array([0.45, 0.45]), 1.4,
+                    1e5)
     assert [h.pressure for h in halves] == pytest.approx([squeezed.pressure] * 2, rel=1e-12)
     # a region no last pocket borders is born at the open air's pressure
-    (new,) = follow(last, owner, [np.arange(12, 20)], np.array([0.5]), np.zeros((1, 2)), 1.4,
+    (new,) = follow(last, owner, [np.arange(12, 20)], np.array([0.5]), 1.4,
                     1e5)
     assert new.pressure == 0.0
 
@@ -86,7 +86,7 @@ def test_pockets_that_merge_take_their_volume_weighted_pressure():
     owner = np.full(20, -1)
     owner[:10], owner[10:] = 0, 1
     last = [_pocket(1.0, 1000.0, np.arange(10)), _pocket(3.0, 0.0, np.arange(10, 20))]
-    (merged,) = follow(last, owner, [np.arange(20)], np.array([4.0]), np.zeros((1, 2)), 1.4,
+    (merged,) = follow(last, owner, [np.arange(20)], np.array([4.0]), 1.4,
                        1e5)
     assert merged.pressure == pytest.approx(250.0, rel=1e-9)
 
@@ -162,11 +162,14 @@ def test_without_pockets_the_stage_leaves_a_run_to_the_bit():
 
 def test_the_pockets_go_through_a_checkpoint():
     stage = TrappedAir("stages.0")
-    stage.pockets = [_pocket(2e-3, 350.0, [4, 9, 11]), _pocket(1e-3, -20.0, [1, 2])]
+    stage.pockets = [_pocket(2e-3, 350.0, [4, 9, 11], atmosphere=101325.0),
+                     _pocket(1e-3, -20.0, [1, 2], atmosphere=101325.0)]
     again = TrappedAir("stages.0")
     again.restore_state(stage.checkpoint_state())
-    assert [(p.constant, p.volume, p.pressure, p.members.tolist()) for p in again.pockets] == \
-        [(p.constant, p.volume, p.pressure, p.members.tolist()) for p in stage.pockets]
+    assert [(p.constant, p.volume, p.members.tolist()) for p in again.pockets] == \
+        [(p.constant, p.volume, p.members.tolist()) for p in stage.pockets]
+    # the gauge pressure is not kept: it follows from p V^gamma and the volume
+    assert [p.pressure for p in again.pockets] == pytest.approx([350.0, -20.0], abs=1e-6)
     bad = stage.checkpoint_state()
     bad["members"] = np.array([4, 9, -1, 1, 2])
     with pytest.raises(ValueError, match="trapped-air"):

@@ -331,18 +331,18 @@ def _push_by_air(sim, air) -> None:
     surface, as the gas beyond, which carries no particles, would balance it; the pair form
     would push that water into the pocket with 2 q_i."""
     state, s = sim.state, sim.settings
+    ones = np.where(sim.carries, 1.0, 0.0)
     gradient = sim.projection.correction_gradient(sim, air)
     if gradient is None:
         def apply(field):
             return sim.gradient.apply(sim.neighbourhood("gradient"), field, sim.fluid,
                                       sim.carries)
+
+        gradient = apply(air) - air[:, None] * apply(ones)
     else:  # a gradient with images is affine in P (the walls' heads): its linear part
         heads = sim.projection.correction_gradient(sim, np.zeros_like(air))
-
-        def apply(field):
-            return sim.projection.correction_gradient(sim, field) - heads
-    ones = np.where(sim.carries, 1.0, 0.0)
-    gradient = apply(air) - air[:, None] * apply(ones)
+        gradient = gradient - heads - air[:, None] * (
+            sim.projection.correction_gradient(sim, ones) - heads)
     correction_update(state.position, state.velocity, gradient, sim.fluid, s.dt, s.density)
 
 

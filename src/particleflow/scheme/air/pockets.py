@@ -22,13 +22,12 @@ from .grid import nearest_pocket
 class Pocket:
     """One pocket's gas: ``constant`` = p V^gamma (p absolute, Pa; V the area of the 2-D
     pocket, m^2, per metre of depth), its ``volume`` and gauge ``pressure`` at the last step,
-    the particles bordering it then (``members``, by their original index) and its centre."""
+    and the particles bordering it then (``members``, by their original index)."""
 
     constant: float
     volume: float
     pressure: float
     members: np.ndarray
-    centre: np.ndarray | None = None
 
 
 def classify(cells, edge, cell_area, min_area, closed):
@@ -83,7 +82,7 @@ def bounding_boxes(label, kind, pockets, margin):
 
 
 def volumes(phi, label, kind, boxes, origin, cell, reach):
-    """Each pocket's volume and centre (m, the grid's frame: the particles'), the sum of (1 - phi) cell^2 over the cells whose nearest void (of
+    """Each pocket's volume, the sum of (1 - phi) cell^2 over the cells whose nearest void (of
     those that count) is the pocket's within ``reach``: its own cells and the water's edge
     around them, where phi passes from 1/2 to 1 (so the volume moves continuously as the water
     does, not by whole cells as the void's edge passes a cell centre)."""
@@ -96,13 +95,10 @@ def volumes(phi, label, kind, boxes, origin, cell, reach):
     _, nearest = nearest_pocket(centres, origin, cell, label, kind, reach)
     empty = 1.0 - np.minimum(phi[ix, iy], 1.0)
     mine = nearest >= 0
-    weights = np.bincount(nearest[mine], weights=empty[mine], minlength=len(boxes))
-    centre = np.column_stack([np.bincount(nearest[mine], weights=empty[mine] * centres[mine, d],
-                                          minlength=len(boxes)) for d in range(2)])
-    return weights * cell * cell, centre / np.maximum(weights, 1e-300)[:, None]
+    return np.bincount(nearest[mine], weights=empty[mine], minlength=len(boxes)) * cell * cell
 
 
-def follow(previous, owner_of, members, volume, centre, gamma, atmosphere, min_votes=0.1):
+def follow(previous, owner_of, members, volume, gamma, atmosphere, min_votes=0.1):
     """This step's pockets from the last step's: for pocket c with bordering particles
     ``members[c]`` (original indices) and ``volume[c]``, its parents are the last step's
     pockets (``owner_of``: original index -> last pocket, -1) holding at least ``min_votes``
@@ -130,5 +126,5 @@ def follow(previous, owner_of, members, volume, centre, gamma, atmosphere, min_v
         else:
             absolute = atmosphere
         pockets.append(Pocket(absolute * volume[c] ** gamma, float(volume[c]),
-                              float(absolute - atmosphere), members[c], centre[c]))
+                              float(absolute - atmosphere), members[c]))
     return pockets

@@ -107,7 +107,7 @@ class TrappedAir(PluginStage):
         attach_small(label, kind, origin, cell, self.border * spacing)
         reach = self.taper * spacing
         boxes = bounding_boxes(label, kind, count, int(math.ceil(reach / cell)))
-        volume, centre = volumes(phi, label, kind,
+        volume = volumes(phi, label, kind,
                          bounding_boxes(label, kind, count, int(math.ceil(pad / cell))),
                          origin, cell, radius + cell)
         near = np.zeros((int(nx), int(ny)), dtype=np.bool_)
@@ -126,7 +126,7 @@ class TrappedAir(PluginStage):
         owner_of = np.full(size, -1, dtype=np.int64)
         for k, pocket in enumerate(self.pockets):
             owner_of[pocket.members] = k
-        self.pockets = follow(self.pockets, owner_of, members, volume, centre, self.gamma,
+        self.pockets = follow(self.pockets, owner_of, members, volume, self.gamma,
                               self.atmospheric_pressure)
         gauge = np.array([p.pressure for p in self.pockets])
         share = self.share(distance / spacing)
@@ -146,7 +146,6 @@ class TrappedAir(PluginStage):
         counts = np.array([p.members.size for p in self.pockets], dtype=np.int64)
         return {"constant": np.array([p.constant for p in self.pockets]),
                 "volume": np.array([p.volume for p in self.pockets]),
-                "pressure": np.array([p.pressure for p in self.pockets]),
                 "member_counts": counts,
                 "members": (np.concatenate([p.members for p in self.pockets])
                             if self.pockets else np.zeros(0, dtype=np.int64))}
@@ -154,17 +153,19 @@ class TrappedAir(PluginStage):
     def restore_state(self, arrays: dict) -> None:
         if not arrays:
             return
-        keys = ("constant", "volume", "pressure", "member_counts", "members")
+        keys = ("constant", "volume", "member_counts", "members")
         if any(key not in arrays for key in keys):
             raise ValueError("the checkpoint's trapped-air state is incomplete")
         counts, members = arrays["member_counts"], arrays["members"]
-        sizes = {arrays[key].size for key in ("constant", "volume", "pressure")}
+        sizes = {arrays[key].size for key in ("constant", "volume")}
         if (sizes != {counts.size} or counts.dtype.kind not in "iu" or members.ndim != 1
                 or members.dtype.kind not in "iu" or int(counts.sum()) != members.size
                 or (members.size and int(members.min()) < 0)
-                or not np.all(np.isfinite(arrays["constant"]))):
+                or not np.all(np.isfinite(arrays["constant"]))
+                or not np.all(arrays["volume"] > 0.0)):
             raise ValueError("the checkpoint's trapped-air pockets are not consistent")
         ends = np.cumsum(counts)
         members = np.split(arrays["members"].astype(np.int64), ends[:-1]) if ends.size else []
-        self.pockets = [Pocket(float(c), float(v), float(p), m) for c, v, p, m in
-                        zip(arrays["constant"], arrays["volume"], arrays["pressure"], members)]
+        self.pockets = [Pocket(float(c), float(v),
+                               float(c / v ** self.gamma - self.atmospheric_pressure), m)
+                        for c, v, m in zip(arrays["constant"], arrays["volume"], members)]
