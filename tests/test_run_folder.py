@@ -8,6 +8,7 @@ import pytest
 from particleflow.core.errors import CaseError
 from particleflow.io.case_file import case_from_text
 from particleflow.io.run_folder import clear_owned, prepare_folder
+from particleflow.io.run_lock import LOCK_NAME
 from particleflow.io.runner import run_case
 from particleflow.io.snapshots import read_index
 
@@ -138,7 +139,8 @@ def test_a_full_disk_stops_the_run_cleanly_and_the_resume_goes_on(tmp_path, monk
         run_case(_case(*settings), folder, progress=False)
     manifest = json.loads((folder / "manifest.json").read_text())
     assert manifest["status"] == "failed" and "No space left" in manifest["error"]
-    assert not [p for p in folder.rglob(".*") if p.is_file()]  # no temporary left
+    # no temporary left (the one-writer lock is not one: it stays, released)
+    assert not [p for p in folder.rglob(".*") if p.is_file() and p.name != LOCK_NAME]
     monkeypatch.setattr(snapshots.SnapshotSeries, "write", real_write)
     resume_run(folder, progress=False)
     assert (folder / "probes.csv").read_bytes() == (whole / "probes.csv").read_bytes()

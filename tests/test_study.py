@@ -210,3 +210,41 @@ def test_an_unreachable_or_bad_scheduler_and_no_workers_are_case_errors(schedule
         _client(scheduler, None, timeout="2s")
     with pytest.raises(CaseError, match="--workers"):
         _client(None, -1)
+
+
+def test_runs_made_by_hand_are_adopted_as_the_cases_they_ran(tmp_path, capsys):
+    path = write_study(tmp_path, 'include_base = false\n[grid]\n"fluid.density" = [1000.0, 1100.0]\n')
+    hand = tmp_path / "hand"
+    assert main(["run", str(tmp_path / "base.toml"), "--out", str(hand), "--quiet",
+                 "--set", "fluid.density=1100.0"]) == 0
+    out = tmp_path / "out"
+    assert main(["study", str(path), "--out", str(out), "--report", "--adopt", str(hand)]) == 0
+    assert "1 run folder(s) taken in as cases: density=1100" in capsys.readouterr().err
+    linked = out / "cases" / "density=1100"
+    assert linked.is_symlink() and linked.resolve() == hand.resolve()
+    rows = {r["id"]: r for r in read_table(out / "results.csv")}
+    assert rows["density=1100"]["status"] == "finished" and rows["density=1000"]["status"] == "pending"
+    assert float(rows["density=1100"]["peak_corner_Pa"]) > 0.0
+    # the same run again is no change; a run of other values, a second run of one case and a
+    # case the folder already holds are refused before anything is linked
+    assert main(["study", str(path), "--out", str(out), "--report", "--adopt", str(hand)]) == 0
+    values = json.loads((hand / "manifest.json").read_text())
+    other = tmp_path / "other"
+    other.mkdir()
+    values["case"]["fluid"]["density"] = 1200.0
+    (other / "manifest.json").write_text(json.dumps(values))
+    twin = tmp_path / "twin"
+    shutil.copytree(hand, twin)
+    capsys.readouterr()
+    assert main(["study", str(path), "--out", str(out), "--report", "--adopt", str(other)]) == 2
+    assert "matches none of the 2 cases of study 'tiny'" in capsys.readouterr().err
+    assert main(["study", str(path), "--out", str(out), "--report", "--adopt", str(twin)]) == 2
+    assert "already holds case 'density=1100'" in capsys.readouterr().err
+    fresh = tmp_path / "fresh"
+    assert main(["study", str(path), "--out", str(fresh), "--report", "--adopt", str(hand),
+                 str(twin)]) == 2
+    assert "is already taken from" in capsys.readouterr().err
+    assert not (fresh / "cases" / "density=1100").exists()
+    assert main(["study", str(path), "--out", str(fresh), "--report", "--adopt",
+                 str(tmp_path / "none")]) == 2
+    assert "holds no readable run" in capsys.readouterr().err

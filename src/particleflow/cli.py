@@ -46,6 +46,13 @@ def _study(args) -> int:
 
     study = load_study(args.study)
     out = args.out or f"studies/{study.name}"
+    if args.adopt:
+        from .study.adopt import adopt
+
+        taken = adopt(study, out, args.adopt)
+        if not args.quiet:
+            print(f"study {study.name}: {len(taken)} run folder(s) taken in as cases: "
+                  + ", ".join(taken), file=sys.stderr)
     result = run_study(study, out, scheduler=args.scheduler, workers=args.workers,
                        progress=not args.quiet, run=not args.report)
     if args.report:
@@ -118,6 +125,10 @@ def parser() -> argparse.ArgumentParser:
     study.add_argument("--quiet", action="store_true", help="no progress lines")
     study.add_argument("--report", action="store_true",
                        help="run nothing: table and plots from the cases finished so far")
+    study.add_argument("--adopt", nargs="+", metavar="RUNDIR",
+                       help="run folders made outside the study (particleflow run), each "
+                            "linked in as the case whose values it ran; a run that matches no "
+                            "case is refused")
     study.set_defaults(handler=_study)
     table = commands.add_parser("table", help="study results as the markdown tables the docs "
                                               "quote (docs/studies.md)")

@@ -4,7 +4,9 @@ A run owns exactly these entries of its folder and nothing else:
 
 - files ``manifest.json``, ``probes.csv``, ``steps.csv``, ``snapshots.pvd``, ``failed_state.vtu``
 - ``snapshots/snapshot_*.vtu``, ``checkpoints/step_*.npz``, the plots ``plots/{pressure,
-  elevation,snapshots}.png``, and the hidden temporary names its atomic writes use.
+  elevation,snapshots}.png``, and the hidden temporary names its atomic writes use;
+- ``.particleflow.lock``, the one-writer lock (io/run_lock.py), which is never removed: a lock
+  file deleted while held would let a second run take a new one beside it.
 
 Reusing a folder (``--overwrite``) removes only those, so a user's own files in it survive, and
 a rerun leaves no stale snapshot that its ``.pvd`` does not list. A layout entry that is a
@@ -17,6 +19,7 @@ import os
 from pathlib import Path
 
 from ..core.errors import CaseError
+from .run_lock import LOCK_NAME
 
 FILES = ("manifest.json", "probes.csv", "steps.csv", "snapshots.pvd", "failed_state.vtu")
 #: folder -> the file patterns a run writes into it (temporary names included)
@@ -88,7 +91,7 @@ def check_folder(out: str | Path, overwrite: bool = False, resume: bool = False)
         if is_run_folder(out):
             raise CaseError("--out", f"{out} already holds a run; choose another folder or pass "
                                      f"--overwrite (which removes that run's files only)")
-        if any(out.iterdir()):
+        if any(entry.name != LOCK_NAME for entry in out.iterdir()):
             raise CaseError("--out", f"{out} is not empty and holds no run (no manifest.json); "
                                      f"choose a new or empty folder, or pass --overwrite, which "
                                      f"removes only the files a run writes and keeps the rest")

@@ -22,6 +22,7 @@ from .plots import plot_run
 from .probe_table import read_probes  # noqa: F401  (re-exported: the run folder's reader)
 from .checkpoint import latest_checkpoint, restore_checkpoint, write_checkpoint
 from .run_folder import RunFolder, check_folder, clock, prepare_folder, remove_temporaries
+from .run_lock import run_lock
 from .snapshots import SnapshotSeries, snapshot_mesh
 from .tables import Table, header_of, keep_rows_up_to
 
@@ -260,10 +261,10 @@ def run_case(case: Case, out: str | Path, progress: bool = True, overwrite: bool
     Checkpoints every ``output.checkpoint_every`` s of simulated time and every
     ``output.checkpoint_wall_every`` s of wall time; SIGINT or SIGTERM writes one, flushes the
     tables and raises :class:`RunInterrupted`; a failing step keeps the last checkpoint, writes
-    ``failed_state.vtu`` and re-raises.
+    ``failed_state.vtu`` and re-raises. One run at a time writes a folder
+    (:func:`~particleflow.io.run_lock.run_lock`): another one still writing ``out`` is a
+    CaseError here, before anything of its is touched.
     """
-    from ..core.errors import CaseError, RunInterrupted
-
     stream = stream or sys.stderr
     registry = default_registry()
     check_folder(out, overwrite=overwrite, resume=resume)  # refuse before any work
@@ -277,7 +278,17 @@ def run_case(case: Case, out: str | Path, progress: bool = True, overwrite: bool
                      f"{estimate / 1e6:,.0f} MB; {sim.steps_total:,} steps\n")
         for notice in probe_notices(sim):
             stream.write(f"note: {notice}\n")
-    folder = prepare_folder(Path(out), overwrite=overwrite, resume=resume)
+    with run_lock(out):  # one writer: a second run into this folder is refused, not mixed in
+        return _write_run(case, sim, Path(out), progress, overwrite, stream, resume,
+                          resume_overrides, registry)
+
+
+def _write_run(case, sim, out, progress, overwrite, stream, resume, resume_overrides,
+               registry) -> RunResult:
+    """The run itself, under the folder's lock (:func:`run_case`)."""
+    from ..core.errors import CaseError, RunInterrupted
+
+    folder = prepare_folder(out, overwrite=overwrite, resume=resume)
     run_folder = RunFolder(folder)
     output = case.values["output"]
     manifest = (_resumed(case, sim, run_folder, resume_overrides) if resume
