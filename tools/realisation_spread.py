@@ -34,7 +34,9 @@ def run_measures(folder: str, after: float, before: float, omega: float) -> dict
     if not inside.any():
         raise SystemExit(f"{folder}: no probe sample in {after}-{before} s")
     period = 2 * math.pi / omega
-    first, last = math.ceil(after / period - 1e-9), math.floor(min(before, t[-1]) / period + 1e-9)
+    # periods the window covers to a hundredth of a period (windows are given to two decimals)
+    first = math.ceil(after / period - 1e-2)
+    last = math.floor(min(before, t[-1]) / period + 1e-2)
     out = {}
     for name in pressure:
         values = probes[name]
