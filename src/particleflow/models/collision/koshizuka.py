@@ -1,6 +1,7 @@
 """Inelastic collision of too-close pairs (Koshizuka et al. 1998; as in MPS-Basic)."""
 
 import numba as nb
+import numpy as np
 
 from ...core.interfaces import Collision
 from ...core.params import Param
@@ -15,6 +16,65 @@ def inelastic_speed(approach, r, limit, share, restitution, dt):
     return (1.0 + restitution) * share * approach
 
 
+@nb.njit(cache=True, parallel=True)
+def wall_surface_collision(position, velocity, fluid, indptr, indices, wall_distance,
+                           normal_radius, restitution, dt):
+    """Each fluid particle within ``wall_distance`` of a wall particle, moving towards the wall:
+    its velocity relative to the wall along the wall's normal reversed with ``restitution``,
+    once. The normal is that of the wall particles round it, sum_j w_j (r_j - r_i) / r_ij over
+    the non-fluid j within ``normal_radius`` (w_j = 1 - r_ij / normal_radius), and the wall's
+    velocity their w-weighted mean: on a flat wall the rows' pair directions cancel along it,
+    so a particle moving along the wall does not collide with the wall particle it passes. Reads
+    the velocities from before the update; positions move by dt times the change."""
+    n, dim = position.shape
+    new_velocity = velocity.copy()
+    moving = np.flatnonzero(fluid)
+    limit2 = wall_distance * wall_distance
+    reach2 = normal_radius * normal_radius
+    for t in nb.prange(moving.size):
+        i = moving[t]
+        close = False
+        normal = np.zeros(dim)
+        wall_velocity = np.zeros(dim)
+        weight = 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            if fluid[j]:
+                continue
+            r2 = 0.0
+            for d in range(dim):
+                r2 += (position[j, d] - position[i, d]) ** 2
+            if r2 >= reach2 or r2 == 0.0:
+                continue
+            close = close or r2 < limit2
+            r = np.sqrt(r2)
+            w = 1.0 - r / normal_radius
+            weight += w
+            for d in range(dim):
+                normal[d] += w * (position[j, d] - position[i, d]) / r
+                wall_velocity[d] += w * velocity[j, d]
+        if not close:
+            continue
+        length = 0.0
+        for d in range(dim):
+            length += normal[d] ** 2
+        length = np.sqrt(length)
+        if length == 0.0:
+            continue
+        approach = 0.0
+        for d in range(dim):
+            approach += (velocity[i, d] - wall_velocity[d] / weight) * normal[d] / length
+        if approach <= 0.0:
+            continue
+        for d in range(dim):
+            new_velocity[i, d] -= (1.0 + restitution) * approach * normal[d] / length
+    for t in nb.prange(moving.size):
+        i = moving[t]
+        for d in range(dim):
+            position[i, d] += dt * (new_velocity[i, d] - velocity[i, d])
+            velocity[i, d] = new_velocity[i, d]
+
+
 class KoshizukaCollision(Collision):
     """Pairs closer than ``distance_ratio`` l0 that approach each other lose the approach speed
     (restitution e): fluid pairs share the impulse, a wall takes none.
@@ -26,6 +86,15 @@ class KoshizukaCollision(Collision):
     a wall or dummy particle, so 0.8 l0 catches a particle anywhere in it; at 0.6 l0 one still
     slid down between two floor particles (t = 0.45 s). Still water never comes that close:
     its run is the same to the last bit at 0.6 and 0.8.
+
+    ``wall_normal`` says along what a fluid-wall pair collides. ``"pair"`` (the default, as
+    above): along each pair's own direction, so a particle rising along a wall at 0.8 m/s that
+    passes 0.2 l0 below a wall particle 0.79 l0 away "approaches" it at 0.3 m/s and is kicked
+    off the wall by 0.34 m/s in one step, a divergence the next solve answers with suction at
+    it and a dip of the whole field, then a rebound (a single-step P3 strike of +1 kPa at 8 mm,
+    docs/validation.md, "P3's single-step strikes"). ``"surface"``: once per particle, along the
+    normal of the wall particles within ``normal_ratio`` l0 and against their mean velocity
+    (:func:`wall_surface_collision`), so that moving along a wall is no collision.
     """
 
     name = "koshizuka"
@@ -36,6 +105,11 @@ class KoshizukaCollision(Collision):
         "wall_distance_ratio": Param(0.8, "fluid-wall pairs closer than this times l0 collide",
                                      low=0.0, low_open=True, high=1.0),
         "restitution": Param(0.2, "coefficient of restitution", low=0.0, high=1.0),
+        "wall_normal": Param("pair", "along what a fluid-wall pair collides: each pair's "
+                             "direction, or once per particle along the normal of the wall "
+                             "particles round it", kind=str, choices=("pair", "surface")),
+        "normal_ratio": Param(1.5, "with wall_normal = surface: the wall particles within this "
+                              "times l0 give the normal", low=1.0, high=3.0),
     }
 
     def apply(self, inputs):
@@ -43,7 +117,21 @@ class KoshizukaCollision(Collision):
         wall_distance = self.wall_distance_ratio * inputs.spacing
         # the shortest kept lists that hold every pair this close (the same pairs in the same
         # order: core/neighbors.py, Neighbors.within)
-        neighbors = inputs.neighbors.within(max(fluid_distance, wall_distance), inputs.position)
+        fluid = inputs.kind == FLUID
+        if self.wall_normal == "pair":
+            neighbors = inputs.neighbors.within(max(fluid_distance, wall_distance),
+                                                inputs.position)
+            specialise(approach_update, speed=inelastic_speed)(
+                inputs.position, inputs.velocity, fluid, neighbors.indptr, neighbors.indices,
+                fluid_distance, wall_distance, self.restitution, inputs.dt)
+            return
+        # fluid pairs as above (a wall distance of zero reaches no wall pair), then the walls
+        neighbors = inputs.neighbors.within(fluid_distance, inputs.position)
         specialise(approach_update, speed=inelastic_speed)(
-            inputs.position, inputs.velocity, inputs.kind == FLUID, neighbors.indptr,
-            neighbors.indices, fluid_distance, wall_distance, self.restitution, inputs.dt)
+            inputs.position, inputs.velocity, fluid, neighbors.indptr, neighbors.indices,
+            fluid_distance, 0.0, self.restitution, inputs.dt)
+        normal_radius = self.normal_ratio * inputs.spacing
+        neighbors = inputs.neighbors.within(normal_radius, inputs.position)
+        wall_surface_collision(inputs.position, inputs.velocity, fluid, neighbors.indptr,
+                               neighbors.indices, wall_distance, normal_radius,
+                               self.restitution, inputs.dt)

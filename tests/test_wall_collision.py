@@ -1,0 +1,60 @@
+"""The collision of a fluid particle with a wall of particles: with ``wall_normal = "pair"``
+each wall particle within reach takes out the approach along its own direction, so moving
+along a wall past a wall particle is a collision; with ``"surface"`` the particle collides
+once, along the wall's normal, against the wall's velocity, with the given restitution."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from particleflow.core.interfaces import CollisionInputs
+from particleflow.core.state import FLUID, WALL
+from particleflow.testing import REGISTRY, find_neighbors
+
+L0 = 0.01
+
+
+def _wall_and_one(offset, velocity, wall_velocity=(0.0, 0.0)):
+    """Three rows of wall particles below z = 0 (spacing l0, rows at z = 0, -l0, -2 l0) and one
+    fluid particle at ``offset`` (in l0) above the middle of the top row."""
+    xs = np.arange(-6, 7) * L0
+    wall = np.array([(x, -row * L0) for row in range(3) for x in xs])
+    points = np.vstack([wall, np.asarray(offset) * L0])
+    speeds = np.vstack([np.tile(wall_velocity, (len(wall), 1)), velocity]).astype(float)
+    kind = np.array([WALL] * len(wall) + [FLUID], dtype=np.int8)
+    return points, speeds, kind
+
+
+def _collide(wall_normal, points, speeds, kind, restitution=0.2):
+    model = REGISTRY.create("collision", {"type": "koshizuka", "wall_normal": wall_normal,
+                                          "restitution": restitution})
+    model.apply(CollisionInputs(points, speeds, kind, find_neighbors(points, 2.1 * L0), 1e-4,
+                                L0))
+    return speeds[-1]
+
+
+def test_moving_along_the_wall_past_a_wall_particle_is_a_collision_only_for_the_pair_normal():
+    # 0.77 l0 above the wall row, 0.2 l0 short of a wall particle, rising along it at 0.8 m/s
+    # (the 8 mm case's P3 strike: docs/validation.md)
+    case = ([0.2, 0.77], [-0.8, 0.0])
+    pair = _collide("pair", *_wall_and_one(*case))
+    assert pair[1] > 0.1  # kicked off the wall by the oblique pair
+    surface = _collide("surface", *_wall_and_one(*case))
+    assert np.allclose(surface, [-0.8, 0.0], atol=0.05)  # the wall's normal is z: no approach
+    assert abs(surface[1]) < 0.1 * abs(pair[1])
+
+
+@pytest.mark.parametrize("restitution", [0.0, 0.2, 1.0])
+def test_a_particle_moving_into_the_wall_leaves_with_its_normal_speed_times_e(restitution):
+    # centred over a wall particle: approaching at 0.5 m/s relative to a wall moving at 0.1
+    points, speeds, kind = _wall_and_one([0.0, 0.7], [0.3, -0.4], wall_velocity=(0.0, 0.1))
+    after = _collide("surface", points, speeds, kind, restitution)
+    assert after[0] == pytest.approx(0.3)  # the tangential part is kept
+    assert after[1] - 0.1 == pytest.approx(restitution * 0.5, abs=1e-12)
+
+
+def test_a_particle_leaving_the_wall_or_beyond_reach_is_left_alone():
+    for offset, velocity in (([0.1, 0.7], [0.2, 0.3]), ([0.1, 0.9], [0.2, -0.3])):
+        points, speeds, kind = _wall_and_one(offset, velocity)
+        assert np.array_equal(_collide("surface", points, speeds, kind), velocity)
