@@ -16,6 +16,14 @@ def inelastic_speed(approach, r, limit, share, restitution, dt):
     return (1.0 + restitution) * share * approach
 
 
+@nb.njit(cache=True, inline="always")
+def _distance2(position, i, j):
+    total = 0.0
+    for d in range(position.shape[1]):
+        total += (position[j, d] - position[i, d]) ** 2
+    return total
+
+
 @nb.njit(cache=True, parallel=True)
 def wall_surface_collision(position, velocity, fluid, indptr, indices, wall_distance,
                            normal_radius, restitution, dt):
@@ -34,6 +42,13 @@ def wall_surface_collision(position, velocity, fluid, indptr, indices, wall_dist
     for t in nb.prange(moving.size):
         i = moving[t]
         close = False
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            if not fluid[j] and 0.0 < _distance2(position, i, j) < limit2:
+                close = True
+                break
+        if not close:  # most particles: no wall in reach, nothing allocated
+            continue
         normal = np.zeros(dim)
         wall_velocity = np.zeros(dim)
         weight = 0.0
@@ -41,20 +56,15 @@ def wall_surface_collision(position, velocity, fluid, indptr, indices, wall_dist
             j = indices[k]
             if fluid[j]:
                 continue
-            r2 = 0.0
-            for d in range(dim):
-                r2 += (position[j, d] - position[i, d]) ** 2
+            r2 = _distance2(position, i, j)
             if r2 >= reach2 or r2 == 0.0:
                 continue
-            close = close or r2 < limit2
             r = np.sqrt(r2)
             w = 1.0 - r / normal_radius
             weight += w
             for d in range(dim):
                 normal[d] += w * (position[j, d] - position[i, d]) / r
                 wall_velocity[d] += w * velocity[j, d]
-        if not close:
-            continue
         length = 0.0
         for d in range(dim):
             length += normal[d] ** 2
@@ -118,18 +128,16 @@ class KoshizukaCollision(Collision):
         # the shortest kept lists that hold every pair this close (the same pairs in the same
         # order: core/neighbors.py, Neighbors.within)
         fluid = inputs.kind == FLUID
-        if self.wall_normal == "pair":
-            neighbors = inputs.neighbors.within(max(fluid_distance, wall_distance),
-                                                inputs.position)
-            specialise(approach_update, speed=inelastic_speed)(
-                inputs.position, inputs.velocity, fluid, neighbors.indptr, neighbors.indices,
-                fluid_distance, wall_distance, self.restitution, inputs.dt)
-            return
-        # fluid pairs as above (a wall distance of zero reaches no wall pair), then the walls
-        neighbors = inputs.neighbors.within(fluid_distance, inputs.position)
+        pairs = self.wall_normal == "pair"
+        # with the surface normal the walls collide below, so the pair loop reaches no wall pair
+        # (a wall distance of zero); fluid pairs are the same either way
+        neighbors = inputs.neighbors.within(max(fluid_distance, wall_distance) if pairs
+                                            else fluid_distance, inputs.position)
         specialise(approach_update, speed=inelastic_speed)(
             inputs.position, inputs.velocity, fluid, neighbors.indptr, neighbors.indices,
-            fluid_distance, 0.0, self.restitution, inputs.dt)
+            fluid_distance, wall_distance if pairs else 0.0, self.restitution, inputs.dt)
+        if pairs:
+            return
         normal_radius = self.normal_ratio * inputs.spacing
         neighbors = inputs.neighbors.within(normal_radius, inputs.position)
         wall_surface_collision(inputs.position, inputs.velocity, fluid, neighbors.indptr,
