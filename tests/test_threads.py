@@ -71,3 +71,33 @@ def test_the_compiled_cg_gives_the_same_bits_at_any_thread_count():
     finally:
         nb.set_num_threads(before)
     assert np.array_equal(solutions[0], solutions[1])
+
+
+def test_no_solver_result_depends_on_the_blas_thread_count():
+    # OpenBLAS splits a ddot of more than about 10,000 entries between its threads: a solver
+    # whose dot products went through BLAS gave a restored run 1 ulp off the run that wrote
+    # the checkpoint, in a process whose BLAS was not held to one thread (core/reductions.py)
+    import numpy as np
+    import pytest
+    import scipy.sparse as sp
+    from threadpoolctl import threadpool_info, threadpool_limits
+
+    from particleflow.testing import component
+
+    if max((lib["num_threads"] for lib in threadpool_info() if lib["user_api"] == "blas"),
+           default=1) < 2:
+        pytest.skip("BLAS has one thread only on this machine")
+    side = 120  # 14,400 rows: above OpenBLAS's threading threshold for ddot
+    line = sp.diags([-1.0, 2.0, -1.0], [-1, 0, 1], shape=(side, side))
+    matrix = (sp.kron(line, sp.identity(side)) + sp.kron(sp.identity(side), line)
+              + sp.identity(side * side) * 1e-3).tocsr()
+    rhs = np.random.default_rng(5).normal(size=side * side)
+    for name in ("amg-cg", "cg"):
+        solutions = []
+        for threads in (1, 2):
+            with threadpool_limits(limits=threads, user_api="blas"):
+                solution, info = component("linear_solver", name).solve(
+                    matrix, rhs, np.zeros(rhs.size))
+            solutions.append((solution, info.residual))
+        assert np.array_equal(solutions[0][0], solutions[1][0]), name
+        assert solutions[0][1] == solutions[1][1], name

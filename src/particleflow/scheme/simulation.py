@@ -190,7 +190,10 @@ class Simulation:
 
 @contextmanager
 def single_threaded_blas():
-    """BLAS threads spinning next to numba's slow the loops down 3-100x on 2 cores; pyamg's coarse
-    solve is the only BLAS user, and one thread is as fast for its small dense problem."""
+    """BLAS threads spinning next to numba's slow the loops down 3-100x on 2 cores; pyamg's
+    hierarchy build (the coarsest level's pseudo-inverse) is the step's only BLAS user, and one
+    thread is as fast for its small dense problem. The limit holds only for the BLAS libraries
+    loaded when it is entered; no result depends on it, as the solvers' dot products do not go
+    through BLAS (core/reductions.py)."""
     with threadpool_limits(limits=1, user_api="blas"):
         yield

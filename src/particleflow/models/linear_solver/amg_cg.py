@@ -5,9 +5,11 @@ from contextlib import contextmanager
 
 import numpy as np
 import pyamg
+from threadpoolctl import ThreadpoolController
 
 from ...core.interfaces import LinearSolver, SolveInfo
 from ...core.params import Param
+from ...core.reductions import relative_residual_norm
 from ...core.sparse import FactoredMatrix, assembled, filtered
 from .vcycle import flatten, vcycle_cg
 
@@ -25,6 +27,16 @@ def _seeded_global_random(seed: int = 20150204):
         yield
     finally:
         np.random.set_state(saved)
+
+
+_BLAS = []  # one controller, made at the first build: finding the libraries costs 1.3 ms
+
+
+def _one_blas_thread():
+    """BLAS held to one thread (the libraries loaded by the first build, pyamg's among them)."""
+    if not _BLAS:
+        _BLAS.append(ThreadpoolController())
+    return _BLAS[0].limit(limits=1, user_api="blas")
 
 
 def _checked_matrix(arrays: dict) -> dict:
@@ -60,8 +72,8 @@ def _checked_matrix(arrays: dict) -> dict:
 
 def _relative_residual(matrix, rhs, x) -> float:
     """||b - M x|| / ||b||, M applied by the compiled product the CG uses."""
-    norm_b = np.linalg.norm(rhs) or 1.0
-    return float(np.linalg.norm(rhs - FactoredMatrix.of(matrix).product(x)) / norm_b)
+    product = FactoredMatrix.of(matrix).product(x)
+    return float(relative_residual_norm(np.ascontiguousarray(rhs, dtype=np.float64), product))
 
 
 class AmgCG(LinearSolver):
@@ -158,7 +170,9 @@ class AmgCG(LinearSolver):
         self._built_estimate = None
 
     def _build(self, matrix) -> None:
-        with _seeded_global_random():
+        # pyamg's spectral-radius estimate sums dot products through BLAS, which splits long
+        # ones between its threads: one thread makes the hierarchy the same at any BLAS setting
+        with _seeded_global_random(), _one_blas_thread():
             symmetric = self.sweeps == "symmetric"
             smoothers = ({} if symmetric else  # pyamg's default: symmetric sweeps
                          {"presmoother": ("gauss_seidel", {"sweep": "forward"}),

@@ -13,6 +13,7 @@ import numpy as np
 
 from ...core.interfaces import LinearSolver, SolveInfo
 from ...core.params import Param
+from ...core.reductions import ordered_dot, relative_residual_norm
 from ...core.sparse import assembled
 
 
@@ -86,9 +87,9 @@ def preconditioned_cg(indptr, indices, data, rhs, x, inverse_diagonal, tolerance
         residual[r] = rhs[r] - q[r]
     z = inverse_diagonal * residual
     p = z.copy()
-    rz = np.dot(residual, z)
-    target = tolerance * np.sqrt(np.dot(rhs, rhs))
-    if np.sqrt(np.dot(residual, residual)) <= target:
+    rz = ordered_dot(residual, z)
+    target = tolerance * np.sqrt(ordered_dot(rhs, rhs))
+    if np.sqrt(ordered_dot(residual, residual)) <= target:
         return 0
     for iteration in range(1, max_iterations + 1):
         pq = _product_and_dot(indptr, indices, data, p, q)
@@ -125,6 +126,5 @@ class CG(LinearSolver):
         product = np.empty_like(x)
         _product_and_dot(indptr, indices, data, x, product)
         elapsed = time.perf_counter() - start
-        norm_b = np.linalg.norm(rhs) or 1.0
-        residual = float(np.linalg.norm(rhs - product) / norm_b)
+        residual = float(relative_residual_norm(rhs, product))
         return x, SolveInfo(int(iterations), residual, 0.0, elapsed)

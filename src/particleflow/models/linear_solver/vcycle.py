@@ -36,6 +36,7 @@ from typing import NamedTuple
 import numba as nb
 import numpy as np
 
+from ...core.reductions import ordered_dot
 from ...core.sparse import FactoredMatrix, factored_product
 
 
@@ -211,12 +212,12 @@ def _vcycle_cg(composed, block, t_indptr, t_indices, t_data, g_indptr, g_indices
                      indptr, indices, data, diagonal, outer_diagonal, x, q)
     for r in range(n):
         residual[r] = rhs[r] - q[r]
-    target = tolerance * np.sqrt(np.dot(rhs, rhs))
-    if np.sqrt(np.dot(residual, residual)) <= target:
+    target = tolerance * np.sqrt(ordered_dot(rhs, rhs))
+    if np.sqrt(ordered_dot(residual, residual)) <= target:
         return 0
     vcycle(levels, residual, z, buffer_x, buffer_b, buffer_work)
     p = z.copy()
-    rz = np.dot(residual, z)
+    rz = ordered_dot(residual, z)
     if not _divides(rz):
         return 0  # the cycle is no preconditioner here: the caller sees the residual
     for iteration in range(1, max_iterations + 1):
@@ -233,7 +234,7 @@ def _vcycle_cg(composed, block, t_indptr, t_indices, t_data, g_indptr, g_indices
         if np.sqrt(rr) <= target:
             return iteration
         vcycle(levels, residual, z, buffer_x, buffer_b, buffer_work)
-        rz_next = np.dot(residual, z)
+        rz_next = ordered_dot(residual, z)
         if not _divides(rz_next):
             # r . B r = 0 or overflowed for r != 0: the cycle B has broken down (a hierarchy
             # whose smoother or coarse solve lost its definiteness); stop with the iterate so
