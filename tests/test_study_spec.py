@@ -154,3 +154,26 @@ def test_case_and_study_names_cannot_leave_their_default_folder(base_file, name)
         case_from_text(TINY_DAM_BREAK.replace('name = "tiny_dam_break"', f"name = {name!r}"))
     with pytest.raises(CaseError, match="study.name"):
         study_from_dict({"study": {"name": name, "base": "base.toml"}}, base_file)
+
+
+def test_a_parameter_at_its_registered_default_leaves_the_fingerprint_alone():
+    # a run made before a component gained a parameter (its manifest lacks the key) still
+    # matches today's case when the new parameter holds its default; any other value counts
+    import copy
+
+    from particleflow.registry import default_registry
+    from particleflow.study.spec import values_fingerprint
+
+    params = default_registry().get("collision", "koshizuka").params
+    table = {"type": "koshizuka", **{k: p.default for k, p in params.items()}}
+    today = {"time": {"dt": 1e-4}, "components": {"collision": table}}
+    older = copy.deepcopy(today)
+    del older["components"]["collision"]["wall_normal"]
+    assert values_fingerprint(older) == values_fingerprint(today)
+    other = copy.deepcopy(today)
+    other["components"]["collision"]["wall_normal"] = "surface"
+    assert values_fingerprint(other) != values_fingerprint(today)
+    other = copy.deepcopy(today)
+    other["components"]["collision"]["type"] = "none-such"  # not registered: kept whole
+    assert values_fingerprint(other) != values_fingerprint(
+        {**other, "components": {"collision": {"type": "none-such"}}})

@@ -85,10 +85,45 @@ class StudyCase:
 
 def values_fingerprint(values: dict) -> str:
     """The digest of a case's validated values (a run manifest's ``case``), output and health
-    sections left out."""
+    sections left out, and each component's parameters at their registered default too
+    (:func:`_without_defaults`)."""
     kept = {k: v for k, v in values.items() if k not in ("output", "health")}
+    if isinstance(kept.get("components"), dict):
+        kept["components"] = _without_defaults(kept["components"])
     text = json.dumps(kept, sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _without_defaults(components: dict) -> dict:
+    """Each component's table less the parameters that hold their registered default.
+
+    A parameter added to a component with a default that keeps its old behaviour (the wall
+    collision's ``wall_normal = "pair"``) does not change what a case computes, but it did
+    change every case's digest: the runs made before it, whose manifests lack the key, no
+    longer matched their own study cases and would have been rerun. A value away from the
+    default still counts, and a default changed later does too, since every manifest records
+    the value it ran with. A table whose component is not registered here (a plugin not
+    installed) is kept whole."""
+    from ..core.errors import CaseError
+    from ..registry import default_registry
+
+    registry = default_registry()
+    kept = {}
+    for family, table in components.items():
+        try:
+            params = registry.get(family, table.get("type")).params
+        except (CaseError, AttributeError, TypeError):
+            kept[family] = table
+            continue
+        kept[family] = {key: value for key, value in table.items()
+                        if key not in params or params[key].required
+                        or _text(value) != _text(params[key].default)}
+    return kept
+
+
+def _text(value) -> str:
+    """A value as the digest sees it (a tuple and the list a manifest reads back alike)."""
+    return json.dumps(value, sort_keys=True, default=str)
 
 
 @dataclass
