@@ -35,6 +35,18 @@ def test_every_model_builds_with_its_defaults_and_describes_itself(family):
         assert isinstance(model, FAMILIES[family])
 
 
+@pytest.mark.parametrize("family", list(FAMILIES))
+def test_a_parameters_value_for_earlier_runs_is_one_it_accepts(family):
+    # Param.absent stands in for a key an earlier run's manifest lacks: a value the parameter
+    # would refuse could never have been what that run ran with
+    from particleflow.core.params import NOT_SAID
+
+    for name in registered(family):
+        for key, param in REGISTRY.get(family, name).params.items():
+            if param.absent is not NOT_SAID:
+                param.validate(f"{family}.{name}.{key}", param.absent)
+
+
 @pytest.mark.parametrize("name", registered("kernel"))
 @settings(max_examples=60, deadline=None)
 @given(re=st.floats(1e-3, 1.0), fractions=st.lists(st.floats(0.0, 2.0), min_size=2, max_size=20))

@@ -156,9 +156,10 @@ def test_case_and_study_names_cannot_leave_their_default_folder(base_file, name)
         study_from_dict({"study": {"name": name, "base": "base.toml"}}, base_file)
 
 
-def test_a_parameter_at_its_registered_default_leaves_the_fingerprint_alone():
-    # a run made before a component gained a parameter (its manifest lacks the key) still
-    # matches today's case when the new parameter holds its default; any other value counts
+def test_a_run_from_before_a_parameter_matches_the_case_that_sets_its_absent_value():
+    # the wall collision's wall_normal was added with "pair", how every earlier run collided:
+    # a manifest without the key matches a case with "pair", never one with "surface", even
+    # if the default were "surface" one day
     import copy
 
     from particleflow.registry import default_registry
@@ -169,11 +170,16 @@ def test_a_parameter_at_its_registered_default_leaves_the_fingerprint_alone():
     today = {"time": {"dt": 1e-4}, "components": {"collision": table}}
     older = copy.deepcopy(today)
     del older["components"]["collision"]["wall_normal"]
+    del older["components"]["collision"]["normal_ratio"]
     assert values_fingerprint(older) == values_fingerprint(today)
-    other = copy.deepcopy(today)
-    other["components"]["collision"]["wall_normal"] = "surface"
-    assert values_fingerprint(other) != values_fingerprint(today)
-    other = copy.deepcopy(today)
-    other["components"]["collision"]["type"] = "none-such"  # not registered: kept whole
-    assert values_fingerprint(other) != values_fingerprint(
-        {**other, "components": {"collision": {"type": "none-such"}}})
+    surface = copy.deepcopy(today)
+    surface["components"]["collision"]["wall_normal"] = "surface"
+    assert values_fingerprint(older) != values_fingerprint(surface)
+    # a parameter that says nothing of earlier runs: a manifest without it matches nothing
+    lacking = copy.deepcopy(today)
+    del lacking["components"]["collision"]["restitution"]
+    assert values_fingerprint(lacking) != values_fingerprint(today)
+    # a component not registered here is compared as recorded
+    plugin = {"time": {"dt": 1e-4}, "components": {"collision": {"type": "none-such"}}}
+    assert values_fingerprint(plugin) != values_fingerprint(
+        {**plugin, "components": {"collision": {"type": "none-such", "wall_normal": "pair"}}})

@@ -23,13 +23,25 @@ def shown(value: Any, longest: int = 80) -> str:
     return text if len(text) <= longest else text[:longest] + "..."
 
 
+class _NotSaid:
+    def __repr__(self):
+        return "NOT_SAID"
+
+
+#: a parameter's ``absent``: runs recorded without the key are no run of any value of it
+NOT_SAID = _NotSaid()
+
+
 @dataclass(frozen=True)
 class Param:
     """One parameter: its default (``REQUIRED`` if it has none), type, range and meaning.
 
     ``kind`` is float, int, bool, str or list; ``length`` and ``item`` constrain lists;
     ``low``/``high`` bound numbers (``low_open``/``high_open`` exclude the bound);
-    ``choices`` lists the allowed strings.
+    ``choices`` lists the allowed strings. ``absent`` is what a run recorded before the
+    parameter existed ran with (a manifest that lacks the key), when the parameter was added
+    later: a study then matches that run to a case that sets this value
+    (study/spec.py, ``values_fingerprint``). ``NOT_SAID`` (the default) matches no such run.
     """
 
     default: Any
@@ -43,6 +55,7 @@ class Param:
     length: int | None = None
     item: type = float
     unit: str = ""
+    absent: Any = NOT_SAID
 
     @property
     def required(self) -> bool:

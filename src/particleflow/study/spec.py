@@ -85,45 +85,41 @@ class StudyCase:
 
 def values_fingerprint(values: dict) -> str:
     """The digest of a case's validated values (a run manifest's ``case``), output and health
-    sections left out, and each component's parameters at their registered default too
-    (:func:`_without_defaults`)."""
+    sections left out, and each component's table completed with what its parameters added
+    later say a run without them ran with (:func:`_completed`)."""
     kept = {k: v for k, v in values.items() if k not in ("output", "health")}
     if isinstance(kept.get("components"), dict):
-        kept["components"] = _without_defaults(kept["components"])
+        kept["components"] = _completed(kept["components"])
     text = json.dumps(kept, sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def _without_defaults(components: dict) -> dict:
-    """Each component's table less the parameters that hold their registered default.
+def _completed(components: dict) -> dict:
+    """Each component's table with the keys a run recorded before they existed lacks, filled
+    with the value such a run ran with (``Param.absent``).
 
-    A parameter added to a component with a default that keeps its old behaviour (the wall
-    collision's ``wall_normal = "pair"``) does not change what a case computes, but it did
-    change every case's digest: the runs made before it, whose manifests lack the key, no
-    longer matched their own study cases and would have been rerun. A value away from the
-    default still counts, and a default changed later does too, since every manifest records
-    the value it ran with. A table whose component is not registered here (a plugin not
-    installed) is kept whole."""
+    A parameter added to a component (the wall collision's ``wall_normal``, whose "pair" is
+    how every earlier run collided) changed every case's digest, so the runs made before it no
+    longer matched their own study cases and would have been run again. A run without the key
+    now matches a case that sets the ``absent`` value, and no other: a default changed later
+    does not make the old runs match it. A parameter that says no ``absent``, and a table whose
+    component is not registered here (a plugin not installed), are compared as recorded."""
     from ..core.errors import CaseError
+    from ..core.params import NOT_SAID
     from ..registry import default_registry
 
     registry = default_registry()
-    kept = {}
+    completed = {}
     for family, table in components.items():
         try:
             params = registry.get(family, table.get("type")).params
         except (CaseError, AttributeError, TypeError):
-            kept[family] = table
+            completed[family] = table
             continue
-        kept[family] = {key: value for key, value in table.items()
-                        if key not in params or params[key].required
-                        or _text(value) != _text(params[key].default)}
-    return kept
-
-
-def _text(value) -> str:
-    """A value as the digest sees it (a tuple and the list a manifest reads back alike)."""
-    return json.dumps(value, sort_keys=True, default=str)
+        completed[family] = {**{key: param.absent for key, param in params.items()
+                                if key not in table and param.absent is not NOT_SAID},
+                             **table}
+    return completed
 
 
 @dataclass

@@ -117,9 +117,10 @@ class KoshizukaCollision(Collision):
         "restitution": Param(0.2, "coefficient of restitution", low=0.0, high=1.0),
         "wall_normal": Param("pair", "along what a fluid-wall pair collides: each pair's "
                              "direction, or once per particle along the normal of the wall "
-                             "particles round it", kind=str, choices=("pair", "surface")),
+                             "particles round it", kind=str, choices=("pair", "surface"),
+                             absent="pair"),  # runs before the option collided by pairs
         "normal_ratio": Param(1.5, "with wall_normal = surface: the wall particles within this "
-                              "times l0 give the normal", low=1.0, high=3.0),
+                              "times l0 give the normal", low=1.0, high=3.0, absent=1.5),
     }
 
     def apply(self, inputs):
