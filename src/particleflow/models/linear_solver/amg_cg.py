@@ -1,5 +1,6 @@
 """CG preconditioned by pyamg smoothed aggregation."""
 
+import functools
 import time
 from contextlib import contextmanager
 
@@ -29,14 +30,15 @@ def _seeded_global_random(seed: int = 20150204):
         np.random.set_state(saved)
 
 
-_BLAS = []  # one controller, made at the first build: finding the libraries costs 1.3 ms
+@functools.cache
+def _blas_controller() -> ThreadpoolController:
+    """One controller, made at the first build: finding the libraries costs 1.3 ms."""
+    return ThreadpoolController()
 
 
 def _one_blas_thread():
     """BLAS held to one thread (the libraries loaded by the first build, pyamg's among them)."""
-    if not _BLAS:
-        _BLAS.append(ThreadpoolController())
-    return _BLAS[0].limit(limits=1, user_api="blas")
+    return _blas_controller().limit(limits=1, user_api="blas")
 
 
 def _checked_matrix(arrays: dict) -> dict:
