@@ -1,7 +1,9 @@
 """The collision of a fluid particle with a wall of particles: with ``wall_normal = "pair"``
 each wall particle within reach takes out the approach along its own direction, so moving
 along a wall past a wall particle is a collision; with ``"surface"`` the particle collides
-once, along the wall's normal, against the wall's velocity, with the given restitution."""
+once, along the wall's normal, against the wall's velocity, with the given restitution. With
+``wall_colliders = "free-surface"`` only particles on the free surface at the step before
+collide with walls."""
 
 from __future__ import annotations
 
@@ -26,11 +28,13 @@ def _wall_and_one(offset, velocity, wall_velocity=(0.0, 0.0)):
     return points, speeds, kind
 
 
-def _collide(wall_normal, points, speeds, kind, restitution=0.2):
+def _collide(wall_normal, points, speeds, kind, restitution=0.2, colliders="all",
+             surface=None):
     model = REGISTRY.create("collision", {"type": "koshizuka", "wall_normal": wall_normal,
-                                          "restitution": restitution})
+                                          "restitution": restitution,
+                                          "wall_colliders": colliders})
     model.apply(CollisionInputs(points, speeds, kind, find_neighbors(points, 2.1 * L0), 1e-4,
-                                L0))
+                                L0, surface))
     return speeds[-1]
 
 
@@ -58,3 +62,34 @@ def test_a_particle_leaving_the_wall_or_beyond_reach_is_left_alone():
     for offset, velocity in (([0.1, 0.7], [0.2, 0.3]), ([0.1, 0.9], [0.2, -0.3])):
         points, speeds, kind = _wall_and_one(offset, velocity)
         assert np.array_equal(_collide("surface", points, speeds, kind), velocity)
+
+
+@pytest.mark.parametrize("wall_normal", ["pair", "surface"])
+def test_with_free_surface_colliders_only_surface_particles_collide_with_a_wall(wall_normal):
+    points, speeds, kind = _wall_and_one([0.0, 0.7], [0.0, -0.4])
+    below = np.zeros(len(kind), dtype=bool)
+    untouched = _collide(wall_normal, points, speeds.copy(), kind, colliders="free-surface",
+                         surface=below)
+    assert np.array_equal(untouched, [0.0, -0.4])  # the pressure holds it off, not a kick
+    on_surface = below.copy()
+    on_surface[-1] = True
+    kicked = _collide(wall_normal, points, speeds.copy(), kind, colliders="free-surface",
+                      surface=on_surface)
+    assert np.allclose(kicked, _collide(wall_normal, points, speeds.copy(), kind))
+    assert kicked[1] == pytest.approx(0.2 * 0.4)  # e times the normal approach, as with "all"
+
+
+def test_fluid_pairs_collide_whatever_the_wall_colliders():
+    points = np.array([[0.0, 0.0], [0.3 * L0, 0.0]])
+    speeds = np.array([[1.0, 0.0], [-1.0, 0.0]])
+    kind = np.full(2, FLUID, dtype=np.int8)
+    model = REGISTRY.create("collision", {"type": "koshizuka", "wall_colliders": "free-surface"})
+    model.apply(CollisionInputs(points, speeds, kind, find_neighbors(points, 2.1 * L0), 1e-4, L0,
+                                np.zeros(2, dtype=bool)))
+    assert speeds[0, 0] - speeds[1, 0] < 2.0  # the pair's approach was taken out
+
+
+def test_free_surface_colliders_refuse_to_guess_a_missing_surface_mask():
+    points, speeds, kind = _wall_and_one([0.0, 0.7], [0.0, -0.4])
+    with pytest.raises(ValueError, match="free-surface mask"):
+        _collide("surface", points, speeds, kind, colliders="free-surface")

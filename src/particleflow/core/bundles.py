@@ -99,3 +99,6 @@ class CollisionInputs:
     neighbors: object
     dt: float
     spacing: float
+    #: (N,) bool: the free-surface mask of the step before (None: not known, as for a caller
+    #: outside a time step)
+    surface: "np.ndarray | None" = None

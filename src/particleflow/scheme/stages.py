@@ -62,8 +62,10 @@ def neighbors(sim) -> None:
 
 def collision(sim) -> None:
     state = sim.state
+    # the surface stage comes later in the step: the mask here is the step before's
     sim.collision.apply(CollisionInputs(state.position, state.velocity, state.kind,
-                                        sim.neighbors, sim.settings.dt, sim.settings.spacing))
+                                        sim.neighbors, sim.settings.dt, sim.settings.spacing,
+                                        state.surface))
 
 
 def density(sim) -> None:

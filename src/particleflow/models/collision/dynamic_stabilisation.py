@@ -32,6 +32,7 @@ class DynamicStabilisation(Collision):
 
     def apply(self, inputs):
         distance = self.distance_ratio * inputs.spacing
+        fluid = inputs.kind == FLUID
         specialise(approach_update, speed=restoring_speed)(
-            inputs.position, inputs.velocity, inputs.kind == FLUID, inputs.neighbors.indptr,
+            inputs.position, inputs.velocity, fluid, fluid, inputs.neighbors.indptr,
             inputs.neighbors.indices, distance, distance, 0.0, inputs.dt)

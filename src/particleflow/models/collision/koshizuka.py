@@ -25,9 +25,10 @@ def _distance2(position, i, j):
 
 
 @nb.njit(cache=True, parallel=True)
-def wall_surface_collision(position, velocity, fluid, indptr, indices, wall_distance,
-                           normal_radius, restitution, dt):
-    """Each fluid particle within ``wall_distance`` of a wall particle, moving towards the wall:
+def wall_surface_collision(position, velocity, fluid, wall_movers, indptr, indices,
+                           wall_distance, normal_radius, restitution, dt):
+    """Each fluid particle of ``wall_movers`` within ``wall_distance`` of a wall particle,
+    moving towards the wall:
     its velocity relative to the wall along the wall's normal reversed with ``restitution``,
     once. The normal is that of the wall particles round it, sum_j w_j (r_j - r_i) / r_ij over
     the non-fluid j within ``normal_radius`` (w_j = 1 - r_ij / normal_radius), and the wall's
@@ -36,7 +37,7 @@ def wall_surface_collision(position, velocity, fluid, indptr, indices, wall_dist
     the velocities from before the update; positions move by dt times the change."""
     n, dim = position.shape
     new_velocity = velocity.copy()
-    moving = np.flatnonzero(fluid)
+    moving = np.flatnonzero(wall_movers)
     limit2 = wall_distance * wall_distance
     reach2 = normal_radius * normal_radius
     for t in nb.prange(moving.size):
@@ -105,6 +106,15 @@ class KoshizukaCollision(Collision):
     docs/validation.md, "P3's single-step strikes"). ``"surface"``: once per particle, along the
     normal of the wall particles within ``normal_ratio`` l0 and against their mean velocity
     (:func:`wall_surface_collision`), so that moving along a wall is no collision.
+
+    ``wall_colliders`` says which fluid particles collide with walls. ``"all"`` (the default).
+    ``"free-surface"``: only those on the free surface at the step before. The collision was
+    added for them: at P = 0 nothing but the collision holds them off a wall. A particle below
+    the surface is held off by the pressure, which its approach raises in this step's solve.
+    Kicking it as well takes out that approach before the solve, and its rebound is an
+    expansion the solve answers with suction, clamped to zero. Its pressure and its
+    neighbours' drop for one step, then rebound (docs/validation.md, "What the narrow plate's
+    P2 steps are"). Fluid pairs collide either way.
     """
 
     name = "koshizuka"
@@ -121,6 +131,10 @@ class KoshizukaCollision(Collision):
                              absent="pair"),  # runs before the option collided by pairs
         "normal_ratio": Param(1.5, "with wall_normal = surface: the wall particles within this "
                               "times l0 give the normal", low=1.0, high=3.0, absent=1.5),
+        "wall_colliders": Param("all", "which fluid particles collide with walls: all, or "
+                                "only those on the free surface at the step before",
+                                kind=str, choices=("all", "free-surface"),
+                                absent="all"),  # runs before the option: all of them
     }
 
     def apply(self, inputs):
@@ -129,18 +143,25 @@ class KoshizukaCollision(Collision):
         # the shortest kept lists that hold every pair this close (the same pairs in the same
         # order: core/neighbors.py, Neighbors.within)
         fluid = inputs.kind == FLUID
+        wall_movers = fluid
+        if self.wall_colliders == "free-surface":
+            if inputs.surface is None:
+                raise ValueError("wall_colliders = 'free-surface' needs the free-surface mask "
+                                 "of the step before (CollisionInputs.surface)")
+            wall_movers = fluid & inputs.surface
         pairs = self.wall_normal == "pair"
         # with the surface normal the walls collide below, so the pair loop reaches no wall pair
         # (a wall distance of zero); fluid pairs are the same either way
         neighbors = inputs.neighbors.within(max(fluid_distance, wall_distance) if pairs
                                             else fluid_distance, inputs.position)
         specialise(approach_update, speed=inelastic_speed)(
-            inputs.position, inputs.velocity, fluid, neighbors.indptr, neighbors.indices,
-            fluid_distance, wall_distance if pairs else 0.0, self.restitution, inputs.dt)
+            inputs.position, inputs.velocity, fluid, wall_movers, neighbors.indptr,
+            neighbors.indices, fluid_distance, wall_distance if pairs else 0.0, self.restitution,
+            inputs.dt)
         if pairs:
             return
         normal_radius = self.normal_ratio * inputs.spacing
         neighbors = inputs.neighbors.within(normal_radius, inputs.position)
-        wall_surface_collision(inputs.position, inputs.velocity, fluid, neighbors.indptr,
-                               neighbors.indices, wall_distance, normal_radius,
-                               self.restitution, inputs.dt)
+        wall_surface_collision(inputs.position, inputs.velocity, fluid, wall_movers,
+                               neighbors.indptr, neighbors.indices, wall_distance,
+                               normal_radius, self.restitution, inputs.dt)
