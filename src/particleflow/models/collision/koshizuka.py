@@ -110,11 +110,13 @@ class KoshizukaCollision(Collision):
     ``wall_colliders`` says which fluid particles collide with walls. ``"all"`` (the default).
     ``"free-surface"``: only those on the free surface at the step before. The collision was
     added for them: at P = 0 nothing but the collision holds them off a wall. A particle below
-    the surface is held off by the pressure, which its approach raises in this step's solve.
+    the surface is pushed off by the pressure, which its approach raises in this step's solve.
     Kicking it as well takes out that approach before the solve, and its rebound is an
     expansion the solve answers with suction, clamped to zero. Its pressure and its
     neighbours' drop for one step, then rebound (docs/validation.md, "What the narrow plate's
-    P2 steps are"). Fluid pairs collide either way.
+    P2 steps are"). Fluid pairs collide either way. Not the default: at coarse spacings the
+    pressure does not always stop a particle below the surface, and water went through a
+    wall's corner (docs/validation.md, "Why it is not the default").
     """
 
     name = "koshizuka"
