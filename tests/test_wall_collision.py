@@ -93,3 +93,20 @@ def test_free_surface_colliders_refuse_to_guess_a_missing_surface_mask():
     points, speeds, kind = _wall_and_one([0.0, 0.7], [0.0, -0.4])
     with pytest.raises(ValueError, match="free-surface mask"):
         _collide("surface", points, speeds, kind, colliders="free-surface")
+
+
+@pytest.mark.parametrize("wall_normal", ["pair", "surface"])
+def test_surface_and_close_colliders_reach_below_the_surface_only_as_far_as_fluid_pairs(
+        wall_normal):
+    below = np.zeros(40, dtype=bool)  # 39 wall particles and the fluid one, none on the surface
+    for height, kicked in ((0.7, False), (0.45, True)):
+        points, speeds, kind = _wall_and_one([0.0, height], [0.0, -0.4])
+        after = _collide(wall_normal, points, speeds.copy(), kind,
+                         colliders="surface-and-close", surface=below)
+        assert (after[1] > 0.0) == kicked, height  # within 0.5 l0 it leaves the wall
+    on_surface = below.copy()
+    on_surface[-1] = True
+    points, speeds, kind = _wall_and_one([0.0, 0.7], [0.0, -0.4])
+    after = _collide(wall_normal, points, speeds.copy(), kind, colliders="surface-and-close",
+                     surface=on_surface)
+    assert after[1] == pytest.approx(0.2 * 0.4)  # a surface particle: the whole 0.8 l0

@@ -232,10 +232,10 @@ def weight_entry(r2, weight):
 
 
 @nb.njit(parallel=True)  # cached through core.specialise
-def approach_update(position, velocity, fluid, wall_movers, indptr, indices, fluid_distance,
-                    wall_distance, parameter, dt, speed):
+def approach_update(position, velocity, fluid, wall_reach, indptr, indices, fluid_distance,
+                    parameter, dt, speed):
     """Each fluid i and neighbour j closer than ``fluid_distance`` (j fluid) or
-    ``wall_distance`` (j not fluid, and i one of ``wall_movers``) that approach each other at
+    ``wall_reach[i]`` (j not fluid; 0: i collides with no wall) that approach each other at
     ``approach`` > 0: u_i changes by -speed(approach, r, limit, share, parameter, dt)
     (r_j - r_i)/r, share 1/2 for a fluid pair (equal masses share it) and 1 at a wall (which
     does not move). Every pair sees the velocities from before the update; a fluid particle's
@@ -247,9 +247,7 @@ def approach_update(position, velocity, fluid, wall_movers, indptr, indices, flu
         i = moving[t]
         for k in range(indptr[i], indptr[i + 1]):
             j = indices[k]
-            if not fluid[j] and not wall_movers[i]:
-                continue
-            limit = fluid_distance if fluid[j] else wall_distance
+            limit = fluid_distance if fluid[j] else wall_reach[i]
             r2 = squared_distance(position, i, j)
             if r2 >= limit * limit or r2 == 0.0:
                 continue

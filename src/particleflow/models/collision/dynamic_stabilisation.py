@@ -3,6 +3,7 @@ set distance are pushed apart, pairwise and momentum-conserving, by the velocity
 that distance in one step."""
 
 import numba as nb
+import numpy as np
 
 from ...core.interfaces import Collision
 from ...core.params import Param
@@ -32,7 +33,7 @@ class DynamicStabilisation(Collision):
 
     def apply(self, inputs):
         distance = self.distance_ratio * inputs.spacing
-        fluid = inputs.kind == FLUID
         specialise(approach_update, speed=restoring_speed)(
-            inputs.position, inputs.velocity, fluid, fluid, inputs.neighbors.indptr,
-            inputs.neighbors.indices, distance, distance, 0.0, inputs.dt)
+            inputs.position, inputs.velocity, inputs.kind == FLUID,
+            np.full(inputs.kind.size, distance), inputs.neighbors.indptr,
+            inputs.neighbors.indices, distance, 0.0, inputs.dt)

@@ -25,10 +25,10 @@ def _distance2(position, i, j):
 
 
 @nb.njit(cache=True, parallel=True)
-def wall_surface_collision(position, velocity, fluid, wall_movers, indptr, indices,
-                           wall_distance, normal_radius, restitution, dt):
-    """Each fluid particle of ``wall_movers`` within ``wall_distance`` of a wall particle,
-    moving towards the wall:
+def wall_surface_collision(position, velocity, fluid, wall_reach, indptr, indices,
+                           normal_radius, restitution, dt):
+    """Each fluid particle i within ``wall_reach[i]`` of a wall particle (0: none), moving
+    towards the wall:
     its velocity relative to the wall along the wall's normal reversed with ``restitution``,
     once. The normal is that of the wall particles round it, sum_j w_j (r_j - r_i) / r_ij over
     the non-fluid j within ``normal_radius`` (w_j = 1 - r_ij / normal_radius), and the wall's
@@ -37,15 +37,14 @@ def wall_surface_collision(position, velocity, fluid, wall_movers, indptr, indic
     the velocities from before the update; positions move by dt times the change."""
     n, dim = position.shape
     new_velocity = velocity.copy()
-    moving = np.flatnonzero(wall_movers)
-    limit2 = wall_distance * wall_distance
+    moving = np.flatnonzero(wall_reach > 0.0)
     reach2 = normal_radius * normal_radius
     for t in nb.prange(moving.size):
         i = moving[t]
         close = False
         for k in range(indptr[i], indptr[i + 1]):
             j = indices[k]
-            if not fluid[j] and 0.0 < _distance2(position, i, j) < limit2:
+            if not fluid[j] and 0.0 < _distance2(position, i, j) < wall_reach[i] ** 2:
                 close = True
                 break
         if not close:  # most particles: no wall in reach, nothing allocated
@@ -116,7 +115,9 @@ class KoshizukaCollision(Collision):
     neighbours' drop for one step, then rebound (docs/validation.md, "What the narrow plate's
     P2 steps are"). Fluid pairs collide either way. Not the default: at coarse spacings the
     pressure does not always stop a particle below the surface, and water went through a
-    wall's corner (docs/validation.md, "Why it is not the default").
+    wall's corner (docs/validation.md, "Why it is not the default"). ``"surface-and-close"``:
+    those on the free surface within ``wall_distance_ratio`` l0, the rest only within
+    ``distance_ratio`` l0, the reach at which two fluid particles collide.
     """
 
     name = "koshizuka"
@@ -133,9 +134,10 @@ class KoshizukaCollision(Collision):
                              absent="pair"),  # runs before the option collided by pairs
         "normal_ratio": Param(1.5, "with wall_normal = surface: the wall particles within this "
                               "times l0 give the normal", low=1.0, high=3.0, absent=1.5),
-        "wall_colliders": Param("all", "which fluid particles collide with walls: all, or "
-                                "only those on the free surface at the step before",
-                                kind=str, choices=("all", "free-surface"),
+        "wall_colliders": Param("all", "which fluid particles collide with walls: all, "
+                                "only those on the free surface at the step before, or "
+                                "those and the rest within distance_ratio l0", kind=str,
+                                choices=("all", "free-surface", "surface-and-close"),
                                 absent="all"),  # runs before the option: all of them
     }
 
@@ -145,25 +147,26 @@ class KoshizukaCollision(Collision):
         # the shortest kept lists that hold every pair this close (the same pairs in the same
         # order: core/neighbors.py, Neighbors.within)
         fluid = inputs.kind == FLUID
-        wall_movers = fluid
-        if self.wall_colliders == "free-surface":
+        wall_reach = np.where(fluid, wall_distance, 0.0)
+        if self.wall_colliders != "all":
             if inputs.surface is None:
-                raise ValueError("wall_colliders = 'free-surface' needs the free-surface mask "
-                                 "of the step before (CollisionInputs.surface)")
-            wall_movers = fluid & inputs.surface
+                raise ValueError(f"wall_colliders = {self.wall_colliders!r} needs the "
+                                 "free-surface mask of the step before (CollisionInputs.surface)")
+            below = fluid & ~inputs.surface
+            wall_reach[below] = fluid_distance if self.wall_colliders == "surface-and-close" else 0.0
         pairs = self.wall_normal == "pair"
         # with the surface normal the walls collide below, so the pair loop reaches no wall pair
         # (a wall distance of zero); fluid pairs are the same either way
         neighbors = inputs.neighbors.within(max(fluid_distance, wall_distance) if pairs
                                             else fluid_distance, inputs.position)
         specialise(approach_update, speed=inelastic_speed)(
-            inputs.position, inputs.velocity, fluid, wall_movers, neighbors.indptr,
-            neighbors.indices, fluid_distance, wall_distance if pairs else 0.0, self.restitution,
-            inputs.dt)
+            inputs.position, inputs.velocity, fluid,
+            wall_reach if pairs else np.zeros_like(wall_reach), neighbors.indptr,
+            neighbors.indices, fluid_distance, self.restitution, inputs.dt)
         if pairs:
             return
         normal_radius = self.normal_ratio * inputs.spacing
         neighbors = inputs.neighbors.within(normal_radius, inputs.position)
-        wall_surface_collision(inputs.position, inputs.velocity, fluid, wall_movers,
-                               neighbors.indptr, neighbors.indices, wall_distance,
-                               normal_radius, self.restitution, inputs.dt)
+        wall_surface_collision(inputs.position, inputs.velocity, fluid, wall_reach,
+                               neighbors.indptr, neighbors.indices, normal_radius,
+                               self.restitution, inputs.dt)
