@@ -3,7 +3,8 @@ each wall particle within reach takes out the approach along its own direction, 
 along a wall past a wall particle is a collision; with ``"surface"`` the particle collides
 once, along the wall's normal, against the wall's velocity, with the given restitution. With
 ``wall_colliders = "free-surface"`` only particles on the free surface at the step before
-collide with walls."""
+collide with walls; with ``"surface-and-close"`` the rest do too, within the fluid pairs'
+reach."""
 
 from __future__ import annotations
 
@@ -70,7 +71,7 @@ def test_with_free_surface_colliders_only_surface_particles_collide_with_a_wall(
     below = np.zeros(len(kind), dtype=bool)
     untouched = _collide(wall_normal, points, speeds.copy(), kind, colliders="free-surface",
                          surface=below)
-    assert np.array_equal(untouched, [0.0, -0.4])  # the pressure holds it off, not a kick
+    assert np.array_equal(untouched, [0.0, -0.4])  # left to the pressure: no kick
     on_surface = below.copy()
     on_surface[-1] = True
     kicked = _collide(wall_normal, points, speeds.copy(), kind, colliders="free-surface",

@@ -153,7 +153,8 @@ class KoshizukaCollision(Collision):
                 raise ValueError(f"wall_colliders = {self.wall_colliders!r} needs the "
                                  "free-surface mask of the step before (CollisionInputs.surface)")
             below = fluid & ~inputs.surface
-            wall_reach[below] = fluid_distance if self.wall_colliders == "surface-and-close" else 0.0
+            close = self.wall_colliders == "surface-and-close"
+            wall_reach[below] = fluid_distance if close else 0.0
         pairs = self.wall_normal == "pair"
         # with the surface normal the walls collide below, so the pair loop reaches no wall pair
         # (a wall distance of zero); fluid pairs are the same either way
