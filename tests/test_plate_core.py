@@ -89,3 +89,34 @@ def test_the_plate_options_keep_a_tank_at_rest_still(options):
         assert (sim.wall_share > 0.0).any()
     speed = np.linalg.norm(sim.state.velocity[sim.fluid], axis=1)
     assert speed.mean() < 1e-3 and speed.max() < 2e-2
+
+
+def _gently_forced_plate(core):
+    """The narrow plate at l0 = 10 mm, forced as the paper's tank, 0.15 s from rest (750 steps of
+    0.2 ms): the flow is still small, within a few hundred Pa of hydrostatic."""
+    sim = build_simulation(load_case(EXAMPLES / "sloshing_coarse.toml", [
+        "case.spacing=0.01", "geometry.tank.height=0.5", "geometry.tank.fill_depth=0.24",
+        "geometry.tank.baffles.h_over_d=0.4", "geometry.tank.baffles.w_over_L=0.2",
+        "output.progress_every=0", "time.dt=2e-4", f"components.boundary.plate_core={core}"]))
+    for _ in range(750):
+        sim.step()
+    state, s = sim.state, sim.settings
+    plate = np.flatnonzero(sim.carries & ~sim.fluid)
+    tank = sim.motion.to_tank_frame(state.time, state.position[plate])
+    hydrostatic = s.density * 9.81 * (0.24 - tank[:, 1])
+    return state.pressure[plate] - hydrostatic, np.isin(plate, sim.boundary._core[0])
+
+
+@pytest.mark.parametrize("core", ["unknown", "extrapolated"])
+def test_a_gently_forced_plate_stays_near_hydrostatic(core):
+    # as unknowns the core's level is pinned only by what the fluid sees of it at 2-2.8 l0,
+    # and the increment blend lets it creep to that ill-determined value: here the core came
+    # to -1.4 to +4.4 kPa off hydrostatic in 750 steps, the faces within 230 Pa; extrapolated,
+    # the core within 170 Pa and the faces 260 (the tips, where the flow turns)
+    # (docs/validation.md, "The plates' core drifts")
+    excess, core_rows = _gently_forced_plate(core)
+    assert np.abs(excess[~core_rows]).max() < 400.0  # the tank accelerates at 0.4 m/s^2
+    if core == "unknown":
+        assert excess[core_rows].max() > 1000.0
+    else:
+        assert np.abs(excess[core_rows]).max() < 400.0
