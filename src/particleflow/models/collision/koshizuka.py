@@ -41,10 +41,11 @@ def wall_surface_collision(position, velocity, fluid, wall_reach, indptr, indice
     reach2 = normal_radius * normal_radius
     for t in nb.prange(moving.size):
         i = moving[t]
+        limit2 = wall_reach[i] * wall_reach[i]
         close = False
         for k in range(indptr[i], indptr[i + 1]):
             j = indices[k]
-            if not fluid[j] and 0.0 < _distance2(position, i, j) < wall_reach[i] ** 2:
+            if not fluid[j] and 0.0 < _distance2(position, i, j) < limit2:
                 close = True
                 break
         if not close:  # most particles: no wall in reach, nothing allocated
