@@ -4,7 +4,8 @@ along a wall past a wall particle is a collision; with ``"surface"`` the particl
 once, along the wall's normal, against the wall's velocity, with the given restitution. With
 ``wall_colliders = "free-surface"`` only particles on the free surface at the step before
 collide with walls; with ``"surface-and-close"`` the rest do too, within the fluid pairs'
-reach."""
+reach. Where the projection's pressure does not hold water off the walls, every fluid particle
+collides."""
 
 from __future__ import annotations
 
@@ -30,12 +31,12 @@ def _wall_and_one(offset, velocity, wall_velocity=(0.0, 0.0)):
 
 
 def _collide(wall_normal, points, speeds, kind, restitution=0.2, colliders="all",
-             surface=None):
+             surface=None, pressure_holds_walls=True):
     model = REGISTRY.create("collision", {"type": "koshizuka", "wall_normal": wall_normal,
                                           "restitution": restitution,
                                           "wall_colliders": colliders})
     model.apply(CollisionInputs(points, speeds, kind, find_neighbors(points, 2.1 * L0), 1e-4,
-                                L0, surface))
+                                L0, surface, pressure_holds_walls))
     return speeds[-1]
 
 
@@ -111,3 +112,20 @@ def test_surface_and_close_colliders_reach_below_the_surface_only_as_far_as_flui
     after = _collide(wall_normal, points, speeds.copy(), kind, colliders="surface-and-close",
                      surface=on_surface)
     assert after[1] == pytest.approx(0.2 * 0.4)  # a surface particle: the whole 0.8 l0
+
+
+@pytest.mark.parametrize("colliders", ["free-surface", "surface-and-close"])
+def test_below_the_surface_every_particle_collides_where_the_pressure_does_not_hold_it(
+        colliders):
+    # the Laplacian PPE's pressure alternates: its run blew up when particles below the
+    # surface were left to it (docs/validation.md, "The Laplacian run's blow-up, traced")
+    assert not REGISTRY.create("projection", {"type": "laplacian"}).holds_water_off_walls
+    assert REGISTRY.create("projection", {"type": "exact"}).holds_water_off_walls
+    below = np.zeros(40, dtype=bool)
+    points, speeds, kind = _wall_and_one([0.0, 0.7], [0.0, -0.4])
+    left = _collide("pair", points, speeds.copy(), kind, colliders=colliders, surface=below)
+    assert np.array_equal(left, [0.0, -0.4])
+    held = _collide("pair", points, speeds.copy(), kind, colliders=colliders, surface=below,
+                    pressure_holds_walls=False)
+    assert np.array_equal(held, _collide("pair", points, speeds.copy(), kind))
+    assert held[1] == pytest.approx(0.2 * 0.4)

@@ -102,3 +102,6 @@ class CollisionInputs:
     #: (N,) bool: the free-surface mask of the step before (None: not known, as for a caller
     #: outside a time step)
     surface: "np.ndarray | None" = None
+    #: whether the projection's pressure holds particles below the surface off the walls
+    #: (Projection.holds_water_off_walls)
+    pressure_holds_walls: bool = True

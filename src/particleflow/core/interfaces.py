@@ -305,6 +305,11 @@ class Projection(Component):
     #: whether :meth:`matrix` takes a boundary's mirror-image pairs (Boundary.images)
     takes_images = False
 
+    #: whether this projection's pressure holds a fluid particle below the free surface off a
+    #: wall (it rises as the particle approaches, in the same step's solve); a wall collision
+    #: that leaves such particles to the pressure collides them as well where it does not
+    holds_water_off_walls = True
+
     def rhs_offset(self, sim, dirichlet: np.ndarray) -> np.ndarray | None:
         """What this step's :meth:`matrix` adds to the PPE's right-hand side over the rows (the
         images' heads: the known part of an affine pressure), or None."""

@@ -65,7 +65,7 @@ def collision(sim) -> None:
     # the surface stage comes later in the step: the mask here is the step before's
     sim.collision.apply(CollisionInputs(state.position, state.velocity, state.kind,
                                         sim.neighbors, sim.settings.dt, sim.settings.spacing,
-                                        state.surface))
+                                        state.surface, sim.projection.holds_water_off_walls))
 
 
 def density(sim) -> None:

@@ -91,9 +91,11 @@ def history_figure(study: Study, out: Path, rows, probes, variants, target: Path
     figure = Figure(figsize=(10, 2.2 * len(probes) + 0.6), layout="constrained")
     panels = figure.subplots(len(probes), 1, sharex=True, squeeze=False)[:, 0]
     smooth = study.metrics["smooth"]
+    drawn = 0
     for case in variants:
         if rows.get(case.id, {}).get("status") != FINISHED:
             continue
+        drawn += 1
         table = read_probes(case_folder(out, case))
         for ax, probe in zip(panels, probes):
             ax.plot(table["time"], moving_mean(table["time"], table[probe], smooth) / 1e3,
@@ -101,7 +103,8 @@ def history_figure(study: Study, out: Path, rows, probes, variants, target: Path
     for ax, probe in zip(panels, probes):
         ax.set_ylabel(f"{probe} (kPa)" + (f", {smooth * 1e3:g} ms mean" if smooth else ""))
         ax.grid(alpha=0.3)
-    panels[0].legend(fontsize=7, loc="upper left")
+    if drawn:  # a report before any case finished draws empty panels, without a legend
+        panels[0].legend(fontsize=7, loc="upper left")
     panels[-1].set_xlabel("t (s)")
     return save_figure(figure, target)
 

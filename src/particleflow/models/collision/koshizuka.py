@@ -118,7 +118,11 @@ class KoshizukaCollision(Collision):
     pressure does not always stop a particle below the surface, and water went through a
     wall's corner (docs/validation.md, "Why it is not the default"). ``"surface-and-close"``:
     those on the free surface within ``wall_distance_ratio`` l0, the rest only within
-    ``distance_ratio`` l0, the reach at which two fluid particles collide.
+    ``distance_ratio`` l0, the reach at which two fluid particles collide. Either choice
+    leaves the particles below the surface to the pressure, so with a projection whose pressure
+    does not hold them off a wall (``Projection.holds_water_off_walls``: the Laplacian PPE,
+    whose run blew up with "surface-and-close", docs/validation.md, "The Laplacian run's
+    blow-up, traced") every fluid particle collides, as with ``"all"``.
     """
 
     name = "koshizuka"
@@ -149,7 +153,9 @@ class KoshizukaCollision(Collision):
         # order: core/neighbors.py, Neighbors.within)
         fluid = inputs.kind == FLUID
         wall_reach = np.where(fluid, wall_distance, 0.0)
-        if self.wall_colliders != "all":
+        # a projection whose pressure does not hold water off the walls (the alternating
+        # Laplacian PPE) leaves that to the collision: every fluid particle collides then
+        if self.wall_colliders != "all" and inputs.pressure_holds_walls:
             if inputs.surface is None:
                 raise ValueError(f"wall_colliders = {self.wall_colliders!r} needs the "
                                  "free-surface mask of the step before (CollisionInputs.surface)")

@@ -26,6 +26,10 @@ class LaplacianProjection(Projection):
     reference = "Koshizuka, Nobe & Oka 1998; paper eq. 5 and 7"
 
     takes_images = True
+    # its pressure alternates step by step after the impacts, and particles below the surface
+    # reached the walls' mirror plane when only the fluid pairs' reach collided them
+    # (docs/validation.md, "The Laplacian run's blow-up, traced")
+    holds_water_off_walls = False
 
     def __init__(self, **values):
         super().__init__(**values)
