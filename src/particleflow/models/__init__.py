@@ -71,7 +71,12 @@ BUILTINS = (
 #: pressure-carrying wall particles eq. 4's pairs leaned along the wall and held it: the wall
 #: pressure 13-15 % off linear theory at 4 mm, within 5 % with the images); the surface test's
 #: doubtful band as soft rows, pulled to P = 0 by a share continuous in n*, so that no PPE row
-#: changes by a whole condition in one step (the single-step strikes at the probes gone).
+#: changes by a whole condition in one step (the single-step strikes at the probes gone);
+#: a plate's core (the carrying particles no fluid stands beside) extrapolated from its faces,
+#: since as PPE unknowns the increment blend let it drift to 10-30 kPa; and below the free
+#: surface the wall collision only within the fluid pairs' 0.5 l0, where the pressure has
+#: failed, since a kick at 0.5-0.8 l0 takes out an approach the pressure already answers and
+#: its rebound makes single-step strikes (docs/validation.md, "The plates' core drifts").
 DEFAULTS = {
     "kernel": "nonsingular",
     "gradient": "quintic-pair",
@@ -80,8 +85,8 @@ DEFAULTS = {
     "source": "divergence",
     "free_surface": {"type": "combined", "band": "soft"},
     "surface_pressure": "extrapolated",
-    "boundary": "mirror",
-    "collision": "koshizuka",
+    "boundary": {"type": "mirror", "plate_core": "extrapolated"},
+    "collision": {"type": "koshizuka", "wall_colliders": "surface-and-close"},
     "linear_solver": "amg-cg",
     "motion": "fixed",
     "projection": {"type": "exact", "blend": "increment"},
