@@ -32,7 +32,11 @@ class MirrorBoundary(WallDummyBoundary):
     (pressure unknowns, dry without fluid in reach, the waterline's extrapolated pressure),
     and where a plate meets a side wall its particles have images too (the plate continued
     through the wall: the joint is a concave corner), seen through the plates' faces as the
-    particles are (core/faces.py).
+    particles are (core/faces.py). With ``plate_core = "extrapolated"`` (the package default,
+    DEFAULTS in models/__init__.py) a plate's core, the carrying particles no fluid stands
+    beside, takes its faces' pressure plus the head between instead of being unknowns, whose
+    level the increment blend lets drift (docs/theory.md, "A plate's core and the increment
+    blend").
 
     Needs the exact projection (whose rows take the image pairs)."""
 

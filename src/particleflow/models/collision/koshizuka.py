@@ -107,7 +107,8 @@ class KoshizukaCollision(Collision):
     normal of the wall particles within ``normal_ratio`` l0 and against their mean velocity
     (:func:`wall_surface_collision`), so that moving along a wall is no collision.
 
-    ``wall_colliders`` says which fluid particles collide with walls. ``"all"`` (the default).
+    ``wall_colliders`` says which fluid particles collide with walls. ``"all"`` (the model's
+    default; the paper preset's).
     ``"free-surface"``: only those on the free surface at the step before. The collision was
     added for them: at P = 0 nothing but the collision holds them off a wall. A particle below
     the surface is pushed off by the pressure, which its approach raises in this step's solve.
@@ -118,11 +119,12 @@ class KoshizukaCollision(Collision):
     pressure does not always stop a particle below the surface, and water went through a
     wall's corner (docs/validation.md, "Why it is not the default"). ``"surface-and-close"``:
     those on the free surface within ``wall_distance_ratio`` l0, the rest only within
-    ``distance_ratio`` l0, the reach at which two fluid particles collide. Either choice
-    leaves the particles below the surface to the pressure, so with a projection whose pressure
-    does not hold them off a wall (``Projection.holds_water_off_walls``: the Laplacian PPE,
-    whose run blew up with "surface-and-close", docs/validation.md, "The Laplacian run's
-    blow-up, traced") every fluid particle collides, as with ``"all"``.
+    ``distance_ratio`` l0, the reach at which two fluid particles collide (the package
+    default: models/__init__.py, DEFAULTS). Either choice leaves the particles below the
+    surface to the pressure, so with a projection whose pressure does not hold them off a wall
+    (``Projection.holds_water_off_walls``: the Laplacian PPE, whose run blew up with
+    "surface-and-close", docs/validation.md, "The Laplacian run's blow-up, traced") every
+    fluid particle collides, as with ``"all"``.
     """
 
     name = "koshizuka"
