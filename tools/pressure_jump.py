@@ -4,6 +4,7 @@ stepped, with what the PPE saw around a point.
     python tools/pressure_jump.py RUN --checkpoint CK --steps FIRST LAST --centre X Z [--radius 2.2]
     python tools/pressure_jump.py RUN --checkpoint CK --steps FIRST LAST --shift-variants
     python tools/pressure_jump.py RUN --checkpoint CK --steps FIRST LAST --centre X Z --picture OUT.png
+    python tools/pressure_jump.py RUN --checkpoint CK --steps FIRST LAST --stages I [I ...]
 
 Every step from FIRST to LAST prints the pressure probes, the median change of the pressure
 from the step before in rings about the centre (tank frame, m), and each fluid particle within
@@ -11,7 +12,9 @@ from the step before in rings about the centre (tank frame, m), and each fluid p
 the PPE's own solution (``ppe_pressure``) and its right-hand side. With ``--shift-variants``
 step FIRST is run four ways (as run; no shift; the shift's displacement without its velocity
 carry; the carry alone) and the steps after it as run, so that a jump the step's shift causes
-shows as a difference between the rows. ``--picture`` draws the fluid within ``--reach`` m of the
+shows as a difference between the rows. With ``--stages`` the steps FIRST to LAST run one pipeline stage at a time, and after each
+stage the particles named by index print their velocity, surface flag, pressure and distance
+to the nearest wall particle (in l0): which stage changed a particle. ``--picture`` draws the fluid within ``--reach`` m of the
 centre (a square) at step LAST, coloured by the PPE's own solution and by n/n0, with its
 velocity, and the wall particles in black. The run folder's manifest gives the case and its
 models; a checkpoint of the same run gives the start (``--set output.checkpoints_kept=0
@@ -162,6 +165,42 @@ def variants(args) -> None:
                 print(f"{kind:10s} step {sim.state.step}: {_probes(sim)}")
 
 
+def by_stage(args) -> None:
+    sim, _ = _simulation(Path(args.run), args.checkpoint)
+    first, last = args.steps
+    _start(sim, first)
+    watched = np.asarray(args.stages, dtype=np.int64)
+    if watched.min() < 0 or watched.max() >= sim.state.position.shape[0]:
+        raise SystemExit(f"--stages: particle indices run from 0 to "
+                         f"{sim.state.position.shape[0] - 1}")
+    l0 = sim.settings.spacing
+
+    def show(label: str) -> None:
+        state = sim.state
+        walls = np.flatnonzero(~sim.fluid)
+        for i in watched:
+            nearest = (np.linalg.norm(state.position[walls] - state.position[i], axis=1).min()
+                       / l0 if walls.size else np.inf)
+            print(f"  {label:12s} {i:6d} u ({state.velocity[i, 0]:+.3f}, "
+                  f"{state.velocity[i, 1]:+.3f}) m/s  surface {int(state.surface[i])}  P "
+                  f"{state.pressure[i]:8.0f}  nearest wall {nearest:.3f} l0")
+
+    with single_threaded_blas():
+        while sim.state.step < first - 1:
+            sim.step()
+        while sim.state.step < last:
+            # the stages of Simulation.step one at a time, then its clock and probes
+            print(f"step {sim.state.step + 1} (t = {sim.state.time + sim.settings.dt:.4f} s)")
+            show("start")
+            for name in sim.pipeline.names:
+                sim.pipeline.stage(name)(sim)
+                show(name)
+            sim.state.time += sim.settings.dt
+            sim.state.step += 1
+            sim.read_probes()
+            print(f"  probes: {_probes(sim)}")
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run")
@@ -170,6 +209,8 @@ def main(argv=None) -> int:
     parser.add_argument("--centre", type=float, nargs=2, default=(0.0, 0.0), metavar=("X", "Z"))
     parser.add_argument("--radius", type=float, default=2.2, help="in l0")
     parser.add_argument("--shift-variants", action="store_true")
+    parser.add_argument("--stages", type=int, nargs="+", metavar="I",
+                        help="run the steps stage by stage, printing these particles")
     parser.add_argument("--picture", metavar="PNG", help="draw the fluid near the centre at "
                         "step LAST into this file")
     parser.add_argument("--reach", type=float, default=0.1,
@@ -177,11 +218,13 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     if args.steps[1] < args.steps[0]:
         parser.error("--steps: LAST before FIRST")
-    if args.picture and args.shift_variants:
-        parser.error("--picture: not with --shift-variants")
+    if args.picture and (args.shift_variants or args.stages):
+        parser.error("--picture: not with --shift-variants or --stages")
+    if args.stages and args.shift_variants:
+        parser.error("--stages: not with --shift-variants")
     if not args.reach > 0.0:
         parser.error("--reach: must be > 0")
-    (variants if args.shift_variants else trace)(args)
+    (variants if args.shift_variants else by_stage if args.stages else trace)(args)
     return 0
 
 
