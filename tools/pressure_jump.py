@@ -12,11 +12,12 @@ from the step before in rings about the centre (tank frame, m), and each fluid p
 the PPE's own solution (``ppe_pressure``) and its right-hand side. With ``--shift-variants``
 step FIRST is run four ways (as run; no shift; the shift's displacement without its velocity
 carry; the carry alone) and the steps after it as run, so that a jump the step's shift causes
-shows as a difference between the rows. With ``--stages`` the steps FIRST to LAST run one pipeline stage at a time, and after each
-stage the particles named by index print their velocity, surface flag, pressure and distance
-to the nearest wall particle (in l0): which stage changed a particle. ``--picture`` draws the fluid within ``--reach`` m of the
-centre (a square) at step LAST, coloured by the PPE's own solution and by n/n0, with its
-velocity, and the wall particles in black. The run folder's manifest gives the case and its
+shows as a difference between the rows. With ``--stages`` the steps FIRST to LAST print,
+after each pipeline stage, the particles named by index: their velocity, surface flag,
+pressure and distance to the nearest wall particle (in l0), so that one sees which stage
+changed a particle. ``--picture`` draws the fluid within ``--reach`` m of the centre (a
+square) at step LAST, coloured by the PPE's own solution and by n/n0, with its velocity, and
+the wall particles in black. The run folder's manifest gives the case and its
 models; a checkpoint of the same run gives the start (``--set output.checkpoints_kept=0
 --set output.checkpoint_every=T`` keeps them all).
 """
@@ -185,20 +186,26 @@ def by_stage(args) -> None:
                   f"{state.velocity[i, 1]:+.3f}) m/s  surface {int(state.surface[i])}  P "
                   f"{state.pressure[i]:8.0f}  nearest wall {nearest:.3f} l0")
 
+    def watching(name: str, stage):
+        def run(simulation):
+            stage(simulation)
+            show(name)
+        return run
+
+    stages_as_run = [(name, sim.pipeline.stage(name)) for name in sim.pipeline.names]
     with single_threaded_blas():
         while sim.state.step < first - 1:
             sim.step()
+        # Simulation.step itself, each stage followed by the listing
+        for name, stage in stages_as_run:
+            sim.pipeline.replace(name, watching(name, stage))
         while sim.state.step < last:
-            # the stages of Simulation.step one at a time, then its clock and probes
             print(f"step {sim.state.step + 1} (t = {sim.state.time + sim.settings.dt:.4f} s)")
             show("start")
-            for name in sim.pipeline.names:
-                sim.pipeline.stage(name)(sim)
-                show(name)
-            sim.state.time += sim.settings.dt
-            sim.state.step += 1
-            sim.read_probes()
+            sim.step()
             print(f"  probes: {_probes(sim)}")
+        for name, stage in stages_as_run:
+            sim.pipeline.replace(name, stage)
 
 
 def main(argv=None) -> int:
